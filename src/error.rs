@@ -1,0 +1,162 @@
+//! The crate's one error type. Every variant names the thing at fault (node
+//! index, property name, library path, scenario key) so that the command line,
+//! the Rust API and the C API can all report something a user can act on.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Errors of nspfem.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// An input value is out of its valid range or inconsistent.
+    #[error("invalid input: {what}")]
+    InvalidInput {
+        /// What is wrong, naming the offending value.
+        what: String,
+    },
+
+    /// An array has the wrong length.
+    #[error("array `{name}` has length {found}, expected {expected}")]
+    Length {
+        /// The array's name.
+        name: String,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+
+    /// A node index is out of range or a node is unusable.
+    #[error("node {node}: {what}")]
+    Node {
+        /// The node's index (0-based).
+        node: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+
+    /// A name (material property, state variable, parameter, …) that a
+    /// behaviour does not know.
+    #[error("behaviour `{behaviour}` has no {kind} named `{name}`; valid names: [{valid}]")]
+    UnknownName {
+        /// The behaviour's name.
+        behaviour: String,
+        /// Which kind of name ("material property", "internal state variable", …).
+        kind: String,
+        /// The name given.
+        name: String,
+        /// The names the behaviour does have, comma-separated.
+        valid: String,
+    },
+
+    /// A material property required by a behaviour was not given.
+    #[error("material `{material}`: behaviour `{behaviour}` needs material property `{name}`, which was not given")]
+    MissingProperty {
+        /// The material (group) name.
+        material: String,
+        /// The behaviour's name.
+        behaviour: String,
+        /// The property's name.
+        name: String,
+    },
+
+    /// The geometry cannot be meshed.
+    #[error("mesh: {0}")]
+    Mesh(String),
+
+    /// The behaviour integration failed at a node, even after the allowed
+    /// time-step reductions.
+    #[error(
+        "behaviour `{behaviour}` failed at node {node} (t = {time} s, dt = {dt} s): {message}"
+    )]
+    Integration {
+        /// Behaviour name.
+        behaviour: String,
+        /// Global node index.
+        node: usize,
+        /// Time at the start of the step, s.
+        time: f64,
+        /// Last time step tried, s.
+        dt: f64,
+        /// The behaviour's own message (may be empty).
+        message: String,
+    },
+
+    /// The step produced a non-finite value.
+    #[error("non-finite {field} at node {node} (t = {time} s); the step was rolled back")]
+    NonFinite {
+        /// The field ("acceleration", "stress", …).
+        field: String,
+        /// Global node index.
+        node: usize,
+        /// Time at the start of the step, s.
+        time: f64,
+    },
+
+    /// A shared library could not be used.
+    #[error("library `{path}`: {what}")]
+    Library {
+        /// Path of the library.
+        path: PathBuf,
+        /// What went wrong.
+        what: String,
+    },
+
+    /// A scenario file is invalid.
+    #[error("scenario `{path}`: {what}")]
+    Scenario {
+        /// The scenario file.
+        path: PathBuf,
+        /// What is wrong, naming the key.
+        what: String,
+    },
+
+    /// An I/O error with the file it concerns.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// Writing an output file failed for another reason.
+    #[error("output `{path}`: {what}")]
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        what: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(what: impl Into<String>) -> Self {
+        Error::InvalidInput { what: what.into() }
+    }
+
+    /// Shorthand for [`Error::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// Checks that an array has the expected length.
+pub fn check_len(name: &str, found: usize, expected: usize) -> Result<()> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(Error::Length {
+            name: name.to_string(),
+            expected,
+            found,
+        })
+    }
+}

@@ -1,0 +1,1 @@
+//! Input and output: scenario files, node sets, VTK, CSV, JSON, PNG.

@@ -1,0 +1,376 @@
+//! A material group: one behaviour, the nodes that use it, and their state in
+//! contiguous MFront-layout arrays for the start (`s0`) and end (`s1`) of the
+//! step, like MGIS's MaterialDataManager.
+
+use std::sync::Arc;
+
+use super::tensor::strain_from_engineering;
+use super::{
+    integrate_parallel, Behaviour, PointFailure, Points, StateSizes, Tangent, WaveSpeedSource,
+};
+use crate::error::{Error, Result};
+
+/// Default temperature, K.
+pub const DEFAULT_TEMPERATURE: f64 = 293.15;
+
+/// A material property value: one for the whole group, or one per node of
+/// the group (in the group's node order).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PropertyValue {
+    /// The same value at every node.
+    Uniform(f64),
+    /// One value per node of the group.
+    PerNode(Vec<f64>),
+}
+
+/// Arrays of one state (`s0` or `s1`).
+#[derive(Debug, Clone, Default)]
+struct State {
+    gradients: Vec<f64>,
+    stress: Vec<f64>,
+    isv: Vec<f64>,
+    esv: Vec<f64>,
+}
+
+/// One behaviour with its nodes and their state.
+#[derive(Debug, Clone)]
+pub struct MaterialGroup {
+    name: String,
+    behaviour: Arc<dyn Behaviour>,
+    sizes: StateSizes,
+    nodes: Vec<usize>,
+    density: Vec<f64>,
+    material_properties: Vec<f64>,
+    s0: State,
+    s1: State,
+    wave_speed: f64,
+    wave_speed_source: WaveSpeedSource,
+}
+
+impl MaterialGroup {
+    /// Creates a group. Every material property of the behaviour must be in
+    /// `properties`, and every name there must be one of the behaviour's.
+    pub fn new(
+        name: &str,
+        behaviour: Arc<dyn Behaviour>,
+        density: f64,
+        nodes: Vec<usize>,
+        properties: &[(String, PropertyValue)],
+    ) -> Result<MaterialGroup> {
+        let info = behaviour.info();
+        let sizes = StateSizes::of(info);
+        let n = nodes.len();
+        if !(density.is_finite() && density > 0.0) {
+            return Err(Error::invalid(format!(
+                "material `{name}`: density must be a positive number of kg/m³, got {density}"
+            )));
+        }
+        for (pname, _) in properties {
+            info.material_property(pname)?;
+        }
+        let mut mp = vec![0.0; n * sizes.mp];
+        let mut offset = 0;
+        for var in &info.material_properties {
+            let Some((_, value)) = properties.iter().find(|(p, _)| *p == var.name) else {
+                return Err(Error::MissingProperty {
+                    material: name.to_string(),
+                    behaviour: info.name.clone(),
+                    name: var.name.clone(),
+                });
+            };
+            for (i, chunk) in mp.chunks_exact_mut(sizes.mp.max(1)).enumerate().take(n) {
+                let v = match value {
+                    PropertyValue::Uniform(v) => *v,
+                    PropertyValue::PerNode(vals) => {
+                        if vals.len() != n {
+                            return Err(Error::Length {
+                                name: format!("material `{name}` property `{}`", var.name),
+                                expected: n,
+                                found: vals.len(),
+                            });
+                        }
+                        vals[i]
+                    }
+                };
+                if !v.is_finite() {
+                    return Err(Error::invalid(format!(
+                        "material `{name}`: property `{}` is {v} at group node {i}",
+                        var.name
+                    )));
+                }
+                chunk[offset..offset + var.size].fill(v);
+            }
+            offset += var.size;
+        }
+        let esv_n = sizes.esv;
+        let mut esv = vec![0.0; n * esv_n];
+        if let Ok((o, _)) = info.external_state_variable("Temperature") {
+            for c in esv.chunks_exact_mut(esv_n) {
+                c[o] = DEFAULT_TEMPERATURE;
+            }
+        }
+        let s0 = State {
+            gradients: vec![0.0; n * sizes.gradients],
+            stress: vec![0.0; n * sizes.gradients],
+            isv: vec![0.0; n * sizes.isv],
+            esv,
+        };
+        let s1 = s0.clone();
+        let mut g = MaterialGroup {
+            name: name.to_string(),
+            behaviour,
+            sizes,
+            nodes,
+            density: vec![density; n],
+            material_properties: mp,
+            s0,
+            s1,
+            wave_speed: 0.0,
+            wave_speed_source: WaveSpeedSource::ElasticProperties,
+        };
+        g.update_wave_speed()?;
+        Ok(g)
+    }
+
+    fn update_wave_speed(&mut self) -> Result<()> {
+        let mut c_max: f64 = 0.0;
+        let mp_n = self.sizes.mp;
+        for i in 0..self.nodes.len() {
+            let mp = &self.material_properties[i * mp_n..(i + 1) * mp_n];
+            match self.behaviour.wave_speed(mp, self.density[i]) {
+                Some((c, src)) if c.is_finite() && c > 0.0 => {
+                    c_max = c_max.max(c);
+                    self.wave_speed_source = src;
+                }
+                Some((c, _)) => return Err(Error::invalid(format!(
+                    "material `{}`: the wave speed at group node {i} (global node {}) is {c} m/s; \
+                         check YoungModulus and PoissonRatio",
+                    self.name, self.nodes[i]
+                ))),
+                None => {
+                    return Err(Error::invalid(format!(
+                        "material `{}`: behaviour `{}` reports no wave speed; give one \
+                         (`wave_speed`, m/s) for the time step",
+                        self.name,
+                        self.behaviour.info().name
+                    )))
+                }
+            }
+        }
+        self.wave_speed = c_max;
+        Ok(())
+    }
+
+    /// Overrides the wave speed used for the time step, m/s.
+    pub fn set_wave_speed(&mut self, c: f64) -> Result<()> {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(Error::invalid(format!(
+                "material `{}`: wave speed must be positive, got {c}",
+                self.name
+            )));
+        }
+        self.wave_speed = c;
+        self.wave_speed_source = WaveSpeedSource::User;
+        Ok(())
+    }
+
+    /// Group name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The behaviour.
+    pub fn behaviour(&self) -> &Arc<dyn Behaviour> {
+        &self.behaviour
+    }
+    /// Global indices of the group's nodes.
+    pub fn nodes(&self) -> &[usize] {
+        &self.nodes
+    }
+    /// Mass density of group node `i`, kg/m³.
+    pub fn density(&self, i: usize) -> f64 {
+        self.density[i]
+    }
+    /// Largest P-wave speed in the group, m/s, and where it comes from.
+    pub fn wave_speed(&self) -> (f64, WaveSpeedSource) {
+        (self.wave_speed, self.wave_speed_source)
+    }
+    /// Floats per point.
+    pub fn sizes(&self) -> StateSizes {
+        self.sizes
+    }
+    /// Stress (MFront 4-vector, Pa) of group node `i`, end of the last step.
+    pub fn stress(&self, i: usize) -> &[f64] {
+        let g = self.sizes.gradients;
+        &self.s0.stress[i * g..(i + 1) * g]
+    }
+    /// Total strain (MFront 4-vector) of group node `i`.
+    pub fn strain(&self, i: usize) -> &[f64] {
+        let g = self.sizes.gradients;
+        &self.s0.gradients[i * g..(i + 1) * g]
+    }
+    /// Internal state variables of group node `i`.
+    pub fn internal_state(&self, i: usize) -> &[f64] {
+        let n = self.sizes.isv;
+        &self.s0.isv[i * n..(i + 1) * n]
+    }
+    /// Material properties of group node `i`.
+    pub fn material_properties(&self, i: usize) -> &[f64] {
+        let n = self.sizes.mp;
+        &self.material_properties[i * n..(i + 1) * n]
+    }
+
+    /// Sets the stress (MFront 4-vector, Pa) of group node `i`, in `s0` and
+    /// `s1`; when the behaviour has an `ElasticStrain`, sets it consistently.
+    pub fn set_stress(&mut self, i: usize, stress: [f64; 4]) -> Result<()> {
+        if stress.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Node {
+                node: self.nodes[i],
+                what: format!("non-finite initial stress {stress:?}"),
+            });
+        }
+        let g = self.sizes.gradients;
+        self.s0.stress[i * g..(i + 1) * g].copy_from_slice(&stress);
+        self.s1.stress[i * g..(i + 1) * g].copy_from_slice(&stress);
+        let mp = self.material_properties(i).to_vec();
+        if let Some(ee) = self.behaviour.elastic_strain_from_stress(&mp, &stress) {
+            if let Ok((o, 4)) = self
+                .behaviour
+                .info()
+                .internal_state_variable("ElasticStrain")
+            {
+                let n = self.sizes.isv;
+                self.s0.isv[i * n + o..i * n + o + 4].copy_from_slice(&ee);
+                self.s1.isv[i * n + o..i * n + o + 4].copy_from_slice(&ee);
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets an internal state variable by name at every node of the group
+    /// (`values` holds `size` floats, or `size × n_nodes` floats node after node).
+    pub fn set_internal_state(&mut self, name: &str, values: &[f64]) -> Result<()> {
+        let (o, size) = self.behaviour.info().internal_state_variable(name)?;
+        self.set_per_point(name, o, size, values, true)
+    }
+
+    /// Sets an external state variable by name (e.g. `Temperature`, K).
+    pub fn set_external_state(&mut self, name: &str, values: &[f64]) -> Result<()> {
+        let (o, size) = self.behaviour.info().external_state_variable(name)?;
+        self.set_per_point(name, o, size, values, false)
+    }
+
+    fn set_per_point(
+        &mut self,
+        name: &str,
+        o: usize,
+        size: usize,
+        values: &[f64],
+        isv: bool,
+    ) -> Result<()> {
+        let n = self.nodes.len();
+        let per_node = if values.len() == size {
+            false
+        } else if values.len() == size * n {
+            true
+        } else {
+            return Err(Error::Length {
+                name: format!("values of `{name}` for material `{}`", self.name),
+                expected: size,
+                found: values.len(),
+            });
+        };
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(Error::invalid(format!(
+                "material `{}`: `{name}` value {v} is not finite",
+                self.name
+            )));
+        }
+        let stride = if isv { self.sizes.isv } else { self.sizes.esv };
+        for state in [&mut self.s0, &mut self.s1] {
+            let arr = if isv { &mut state.isv } else { &mut state.esv };
+            for i in 0..n {
+                let src = if per_node {
+                    &values[i * size..(i + 1) * size]
+                } else {
+                    values
+                };
+                arr[i * stride + o..i * stride + o + size].copy_from_slice(src);
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets `s1` gradients to `s0 + Δε` from the engineering strain
+    /// increments of all nodes (indexed globally), then integrates the
+    /// behaviour over `dt`. `s0` is untouched; on failure returns the point.
+    pub fn integrate(&mut self, dt: f64, deps: &[[f64; 3]]) -> Result<(), PointFailure> {
+        let g = self.sizes.gradients;
+        for (i, &node) in self.nodes.iter().enumerate() {
+            let d = strain_from_engineering(deps[node]);
+            let (a, b) = (
+                &self.s0.gradients[i * g..i * g + 4],
+                &mut self.s1.gradients[i * g..i * g + 4],
+            );
+            for k in 0..4 {
+                b[k] = a[k] + d[k];
+            }
+        }
+        // Behaviours read s0 and write s1; start s1 from s0 so that a
+        // behaviour that leaves a variable untouched keeps its value.
+        self.s1.isv.copy_from_slice(&self.s0.isv);
+        self.s1.stress.copy_from_slice(&self.s0.stress);
+        let points = Points {
+            n: self.nodes.len(),
+            first: 0,
+            gradients0: &self.s0.gradients,
+            gradients1: &self.s1.gradients,
+            stress0: &self.s0.stress,
+            stress1: &mut self.s1.stress,
+            isv0: &self.s0.isv,
+            isv1: &mut self.s1.isv,
+            material_properties: &self.material_properties,
+            esv0: &self.s0.esv,
+            esv1: &self.s1.esv,
+            density: &self.density,
+            tangent: None,
+        };
+        integrate_parallel(
+            self.behaviour.as_ref(),
+            &self.sizes,
+            dt,
+            Tangent::None,
+            points,
+        )
+    }
+
+    /// End-of-step stress of group node `i` (valid after [`Self::integrate`]).
+    pub fn stress1(&self, i: usize) -> &[f64] {
+        let g = self.sizes.gradients;
+        &self.s1.stress[i * g..(i + 1) * g]
+    }
+
+    /// Work of the stress over the last increment at every group node,
+    /// `½(σ0 + σ1) : Δε` (J/m³), added up with the weights `area[node]`.
+    pub fn increment_work(&self, area: &[f64]) -> f64 {
+        let g = self.sizes.gradients;
+        let mut w = 0.0;
+        for (i, &node) in self.nodes.iter().enumerate() {
+            let r = i * g..(i + 1) * g;
+            let (e0, e1) = (&self.s0.gradients[r.clone()], &self.s1.gradients[r.clone()]);
+            let (s0, s1) = (&self.s0.stress[r.clone()], &self.s1.stress[r]);
+            let mut d = 0.0;
+            for k in 0..g {
+                d += 0.5 * (s0[k] + s1[k]) * (e1[k] - e0[k]);
+            }
+            w += area[node] * d;
+        }
+        w
+    }
+
+    /// Makes the end-of-step state the start of the next step.
+    pub fn commit(&mut self) {
+        std::mem::swap(&mut self.s0.gradients, &mut self.s1.gradients);
+        std::mem::swap(&mut self.s0.stress, &mut self.s1.stress);
+        std::mem::swap(&mut self.s0.isv, &mut self.s1.isv);
+    }
+}

@@ -1,0 +1,576 @@
+//! The NSPFEM mesh, rebuilt at every step (method.md, "Mesh, rebuilt at every
+//! step"): Delaunay triangulation of all nodes (spade), alpha-shape filter,
+//! boundary nodes, nodal smoothing areas `Ã_j`, smoothed strain–displacement
+//! operators `B̃_j` and the smallest altitude that sets the time step.
+//!
+//! # Storage of `B̃_j`
+//! `B̃_j` couples node `j` to the nodes of its patch only (the nodes of the kept
+//! triangles around `j`, `j` included). It is stored CSR-like: for node `j` the
+//! entries `patch_offsets[j]..patch_offsets[j+1]` of [`Mesh::patch_nodes`] are the
+//! neighbour indices and the same entries of [`Mesh::patch_grad`] are the 3×2
+//! blocks. A block of the constant-strain triangle has the shape
+//!
+//! ```text
+//!   | gx  0  |
+//!   | 0   gy |
+//!   | gy  gx |
+//! ```
+//!
+//! so it is stored as its two distinct entries `[gx, gy]` (the smoothed shape
+//! function gradient). All buffers are kept between rebuilds and refilled.
+
+mod quality;
+mod triangulation;
+
+pub use quality::MeshQuality;
+pub use triangulation::duplicate_nodes;
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// Default alpha-shape parameter α (method.md: typically 1.2–1.6).
+pub const DEFAULT_ALPHA: f64 = 1.5;
+
+/// Triangles with an area at or below this value (m²) are dropped.
+pub const MIN_TRIANGLE_AREA: f64 = 1e-10;
+
+/// Node count below which the per-node loops run sequentially.
+const PAR_MIN: usize = 2048;
+
+/// The mesh of the current node positions.
+#[derive(Debug, Clone, Default)]
+pub struct Mesh {
+    n_nodes: usize,
+    /// Characteristic node spacing `h`, m.
+    spacing: f64,
+    /// Alpha-shape parameter α.
+    alpha: f64,
+    /// Every Delaunay triangle (scratch buffer), counter-clockwise.
+    delaunay: Vec<[u32; 3]>,
+    delaunay_keep: Vec<bool>,
+    /// Kept triangles (the physical domain), counter-clockwise.
+    triangles: Vec<[u32; 3]>,
+    /// Area of each kept triangle, m².
+    triangle_area: Vec<f64>,
+    /// Node → kept triangles (CSR).
+    node_tri_offsets: Vec<usize>,
+    node_tri: Vec<u32>,
+    /// `true` for a node on a kept edge that belongs to one kept triangle only,
+    /// and for an isolated node.
+    boundary: Vec<bool>,
+    /// `Ã_j`, m².
+    smoothing_area: Vec<f64>,
+    /// Patch CSR offsets, length `n_nodes + 1`.
+    patch_offsets: Vec<usize>,
+    /// Patch neighbour indices (the node itself is the first entry).
+    patch_nodes: Vec<u32>,
+    /// `[gx, gy]` of each 3×2 block of `B̃_j`, 1/m.
+    patch_grad: Vec<[f64; 2]>,
+    /// For entry `p` (node `j`, neighbour `i`), the index of the entry of node
+    /// `i` whose neighbour is `j`; lets the internal force be gathered per node.
+    patch_transpose: Vec<usize>,
+    /// Smallest altitude of the kept triangles, m.
+    h_min: f64,
+    last_triangulation: std::time::Duration,
+}
+
+impl Mesh {
+    /// Builds the mesh of `x` (one `[x, y]` per node, m) with node spacing
+    /// `spacing` (m) and alpha-shape parameter `alpha`.
+    pub fn build(x: &[[f64; 2]], spacing: f64, alpha: f64) -> Result<Mesh> {
+        let mut mesh = Mesh::default();
+        mesh.rebuild(x, spacing, alpha)?;
+        Ok(mesh)
+    }
+
+    /// Rebuilds the mesh at positions `x`, reusing the buffers.
+    ///
+    /// Fails (and leaves the mesh in an unspecified but memory-safe state; the
+    /// solver rebuilds into a second mesh so that a failure loses nothing) when
+    /// a coordinate is not finite or no triangle is kept.
+    pub fn rebuild(&mut self, x: &[[f64; 2]], spacing: f64, alpha: f64) -> Result<()> {
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(Error::invalid(format!(
+                "node spacing must be a positive number of metres, got {spacing}"
+            )));
+        }
+        if !(alpha.is_finite() && alpha > 0.0) {
+            return Err(Error::invalid(format!(
+                "alpha must be a positive number, got {alpha}"
+            )));
+        }
+        if let Some(i) = x
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::Node {
+                node: i,
+                what: format!("non-finite coordinates ({}, {})", x[i][0], x[i][1]),
+            });
+        }
+        if x.len() > u32::MAX as usize {
+            return Err(Error::invalid("more than 2^32 - 1 nodes"));
+        }
+        self.n_nodes = x.len();
+        self.spacing = spacing;
+        self.alpha = alpha;
+        let t0 = std::time::Instant::now();
+        triangulation::delaunay(x, &mut self.delaunay)?;
+        self.last_triangulation = t0.elapsed();
+        self.alpha_filter(x);
+        if self.triangles.is_empty() {
+            return Err(Error::Mesh(format!(
+                "no triangle is kept: {} nodes, spacing {spacing} m, alpha {alpha} \
+                 (fewer than three non-collinear nodes, or a spacing far too small for the node set)",
+                x.len()
+            )));
+        }
+        self.build_node_triangles();
+        self.find_boundary();
+        self.build_b_tilde(x);
+        Ok(())
+    }
+
+    /// [`Mesh::rebuild`], returning the wall time of the triangulation and of
+    /// the rest (alpha filter, boundary, `Ã`, `B̃`).
+    pub fn rebuild_timed(
+        &mut self,
+        x: &[[f64; 2]],
+        spacing: f64,
+        alpha: f64,
+    ) -> Result<(std::time::Duration, std::time::Duration)> {
+        let t0 = std::time::Instant::now();
+        self.rebuild(x, spacing, alpha)?;
+        let total = t0.elapsed();
+        Ok((
+            self.last_triangulation,
+            total.saturating_sub(self.last_triangulation),
+        ))
+    }
+
+    /// Alpha-shape filter: keeps the Delaunay triangles whose circumradius is
+    /// below `α·h` and whose area is above [`MIN_TRIANGLE_AREA`].
+    fn alpha_filter(&mut self, x: &[[f64; 2]]) {
+        let r_max = self.alpha * self.spacing;
+        let tris = &self.delaunay;
+        self.delaunay_keep.resize(tris.len(), false);
+        let keep_one = |t: &[u32; 3]| {
+            let (area, r) = area_circumradius(x, t);
+            area > MIN_TRIANGLE_AREA && r < r_max
+        };
+        if tris.len() >= PAR_MIN {
+            self.delaunay_keep
+                .par_iter_mut()
+                .zip(tris.par_iter())
+                .for_each(|(k, t)| *k = keep_one(t));
+        } else {
+            for (k, t) in self.delaunay_keep.iter_mut().zip(tris) {
+                *k = keep_one(t);
+            }
+        }
+        self.triangles.clear();
+        self.triangle_area.clear();
+        self.h_min = f64::INFINITY;
+        for (t, &k) in tris.iter().zip(&self.delaunay_keep) {
+            if k {
+                let a = signed_area(x, t);
+                self.triangles.push(*t);
+                self.triangle_area.push(a);
+                let hm = 2.0 * a / longest_edge(x, t);
+                if hm < self.h_min {
+                    self.h_min = hm;
+                }
+            }
+        }
+    }
+
+    fn build_node_triangles(&mut self) {
+        let n = self.n_nodes;
+        self.node_tri_offsets.clear();
+        self.node_tri_offsets.resize(n + 1, 0);
+        for t in &self.triangles {
+            for &v in t {
+                self.node_tri_offsets[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            self.node_tri_offsets[i + 1] += self.node_tri_offsets[i];
+        }
+        self.node_tri.resize(self.node_tri_offsets[n], 0);
+        // Fill using the offsets as moving cursors, then shift back.
+        for (k, t) in self.triangles.iter().enumerate() {
+            for &v in t {
+                let c = &mut self.node_tri_offsets[v as usize];
+                self.node_tri[*c] = k as u32;
+                *c += 1;
+            }
+        }
+        for i in (1..=n).rev() {
+            self.node_tri_offsets[i] = self.node_tri_offsets[i - 1];
+        }
+        self.node_tri_offsets[0] = 0;
+    }
+
+    fn find_boundary(&mut self) {
+        let tris = &self.triangles;
+        let off = &self.node_tri_offsets;
+        let nt = &self.node_tri;
+        let one = |j: usize| -> bool {
+            let around = &nt[off[j]..off[j + 1]];
+            if around.is_empty() {
+                return true;
+            }
+            // Edge j→next (CCW in one triangle) is interior iff another kept
+            // triangle around j has the edge next→j, i.e. `next` as its prev.
+            around.iter().any(|&k| {
+                let next = next_after(&tris[k as usize], j as u32);
+                !around
+                    .iter()
+                    .any(|&k2| prev_before(&tris[k2 as usize], j as u32) == next)
+            })
+        };
+        self.boundary.resize(self.n_nodes, false);
+        if self.n_nodes >= PAR_MIN {
+            self.boundary
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(j, b)| *b = one(j));
+        } else {
+            for (j, b) in self.boundary.iter_mut().enumerate() {
+                *b = one(j);
+            }
+        }
+    }
+
+    /// Smoothing areas and `B̃_j` (method.md, items 3–4 of the mesh).
+    fn build_b_tilde(&mut self, x: &[[f64; 2]]) {
+        let n = self.n_nodes;
+        let tris = &self.triangles;
+        let areas = &self.triangle_area;
+        let off = &self.node_tri_offsets;
+        let nt = &self.node_tri;
+
+        // Smoothing areas and patch sizes.
+        self.smoothing_area.resize(n, 0.0);
+        self.patch_offsets.resize(n + 1, 0);
+        let per_node = |j: usize| -> (f64, usize) {
+            let around = &nt[off[j]..off[j + 1]];
+            if around.is_empty() {
+                return (0.0, 0);
+            }
+            let area: f64 = around.iter().map(|&k| areas[k as usize] / 3.0).sum();
+            // Patch = j plus the distinct other vertices of its triangles.
+            let mut count = 1;
+            for (a, &k) in around.iter().enumerate() {
+                for &v in &tris[k as usize] {
+                    if v as usize == j {
+                        continue;
+                    }
+                    let seen = around[..a].iter().any(|&k2| tris[k2 as usize].contains(&v));
+                    if !seen {
+                        count += 1;
+                    }
+                }
+            }
+            (area, count)
+        };
+        {
+            let sizes = &mut self.patch_offsets[1..];
+            if n >= PAR_MIN {
+                self.smoothing_area
+                    .par_iter_mut()
+                    .zip(sizes.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(j, (a, s))| (*a, *s) = per_node(j));
+            } else {
+                for (j, (a, s)) in self
+                    .smoothing_area
+                    .iter_mut()
+                    .zip(sizes.iter_mut())
+                    .enumerate()
+                {
+                    (*a, *s) = per_node(j);
+                }
+            }
+        }
+        self.patch_offsets[0] = 0;
+        for i in 0..n {
+            self.patch_offsets[i + 1] += self.patch_offsets[i];
+        }
+        let total = self.patch_offsets[n];
+        self.patch_nodes.resize(total, 0);
+        self.patch_grad.resize(total, [0.0; 2]);
+        self.patch_transpose.resize(total, 0);
+
+        let ctx = FillCtx {
+            x,
+            tris,
+            off,
+            nt,
+            smoothing_area: &self.smoothing_area,
+            patch_offsets: &self.patch_offsets,
+        };
+        fill_patches(&ctx, 0, n, &mut self.patch_nodes, &mut self.patch_grad);
+
+        // Transposed positions, for the gather form of the internal force.
+        let po = &self.patch_offsets;
+        let pn = &self.patch_nodes;
+        let find = |p: usize, j: usize| -> usize {
+            let i = pn[p] as usize;
+            let start = po[i];
+            start
+                + pn[start..po[i + 1]]
+                    .iter()
+                    .position(|&w| w as usize == j)
+                    .expect("patch relation is symmetric")
+        };
+        let fill_t = |j: usize, out: &mut [usize]| {
+            for (q, o) in out.iter_mut().enumerate() {
+                *o = find(po[j] + q, j);
+            }
+        };
+        split_fill(po, 0, n, &mut self.patch_transpose, &fill_t);
+    }
+
+    /// Number of nodes.
+    pub fn n_nodes(&self) -> usize {
+        self.n_nodes
+    }
+    /// Node spacing `h`, m.
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+    /// Alpha-shape parameter α.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+    /// Kept triangles, counter-clockwise node indices.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+    /// Areas of the kept triangles, m².
+    pub fn triangle_areas(&self) -> &[f64] {
+        &self.triangle_area
+    }
+    /// Boundary flags, one per node (isolated nodes count as boundary).
+    pub fn boundary(&self) -> &[bool] {
+        &self.boundary
+    }
+    /// Nodal smoothing areas `Ã_j`, m² (0 for an isolated node).
+    pub fn smoothing_areas(&self) -> &[f64] {
+        &self.smoothing_area
+    }
+    /// Smallest altitude over the kept triangles, m.
+    pub fn h_min(&self) -> f64 {
+        self.h_min
+    }
+    /// `true` when node `j` belongs to no kept triangle.
+    pub fn is_isolated(&self, j: usize) -> bool {
+        self.node_tri_offsets[j] == self.node_tri_offsets[j + 1]
+    }
+    /// Indices of the kept triangles around node `j`.
+    pub fn triangles_of(&self, j: usize) -> &[u32] {
+        &self.node_tri[self.node_tri_offsets[j]..self.node_tri_offsets[j + 1]]
+    }
+    /// Patch of node `j`: neighbour indices (node `j` first) and the `[gx, gy]`
+    /// entries of the 3×2 blocks of `B̃_j` (empty for an isolated node).
+    pub fn patch(&self, j: usize) -> (&[u32], &[[f64; 2]]) {
+        let r = self.patch_offsets[j]..self.patch_offsets[j + 1];
+        (&self.patch_nodes[r.clone()], &self.patch_grad[r])
+    }
+    /// All Delaunay triangles of the last rebuild, before the alpha filter.
+    pub fn delaunay_triangles(&self) -> &[[u32; 3]] {
+        &self.delaunay
+    }
+
+    /// Strain increments `Δε_j = B̃_j Δu` as engineering components
+    /// `[Δε_xx, Δε_yy, Δγ_xy]`, one per node (zero at an isolated node).
+    pub fn strain_increments(&self, du: &[[f64; 2]], out: &mut [[f64; 3]]) {
+        debug_assert_eq!(du.len(), self.n_nodes);
+        debug_assert_eq!(out.len(), self.n_nodes);
+        let one = |j: usize| -> [f64; 3] {
+            let (nb, g) = self.patch(j);
+            let mut e = [0.0; 3];
+            for (&i, g) in nb.iter().zip(g) {
+                let d = du[i as usize];
+                e[0] += g[0] * d[0];
+                e[1] += g[1] * d[1];
+                e[2] += g[1] * d[0] + g[0] * d[1];
+            }
+            e
+        };
+        if self.n_nodes >= PAR_MIN {
+            out.par_iter_mut()
+                .enumerate()
+                .for_each(|(j, o)| *o = one(j));
+        } else {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = one(j);
+            }
+        }
+    }
+
+    /// Internal forces `f_int,i = Σ_j Ã_j B̃_jiᵀ σ_j` (N per metre of
+    /// thickness), with `stress[j] = [σ_xx, σ_yy, σ_xy]` in Pa. Gathered per
+    /// node through the symmetric patch relation, so it runs in parallel and is
+    /// deterministic.
+    pub fn internal_forces(&self, stress: &[[f64; 3]], out: &mut [[f64; 2]]) {
+        debug_assert_eq!(stress.len(), self.n_nodes);
+        debug_assert_eq!(out.len(), self.n_nodes);
+        let one = |i: usize| -> [f64; 2] {
+            let r = self.patch_offsets[i]..self.patch_offsets[i + 1];
+            let mut f = [0.0; 2];
+            for p in r {
+                let j = self.patch_nodes[p] as usize;
+                let g = self.patch_grad[self.patch_transpose[p]];
+                let s = stress[j];
+                let a = self.smoothing_area[j];
+                f[0] += a * (g[0] * s[0] + g[1] * s[2]);
+                f[1] += a * (g[1] * s[1] + g[0] * s[2]);
+            }
+            f
+        };
+        if self.n_nodes >= PAR_MIN {
+            out.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = one(i));
+        } else {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = one(i);
+            }
+        }
+    }
+
+    /// Mesh-quality figures of the kept triangles.
+    pub fn quality(&self, x: &[[f64; 2]]) -> MeshQuality {
+        MeshQuality::of(x, &self.triangles, self.h_min)
+    }
+}
+
+struct FillCtx<'a> {
+    x: &'a [[f64; 2]],
+    tris: &'a [[u32; 3]],
+    off: &'a [usize],
+    nt: &'a [u32],
+    smoothing_area: &'a [f64],
+    patch_offsets: &'a [usize],
+}
+
+/// Fills the patches of nodes `lo..hi` into `nodes`/`grad` (which start at
+/// `patch_offsets[lo]`), splitting the range for rayon without allocating.
+fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: &mut [[f64; 2]]) {
+    if hi - lo > 1024 {
+        let mid = lo + (hi - lo) / 2;
+        let cut = c.patch_offsets[mid] - c.patch_offsets[lo];
+        let (n1, n2) = nodes.split_at_mut(cut);
+        let (g1, g2) = grad.split_at_mut(cut);
+        rayon::join(
+            || fill_patches(c, lo, mid, n1, g1),
+            || fill_patches(c, mid, hi, n2, g2),
+        );
+        return;
+    }
+    let base = c.patch_offsets[lo];
+    for j in lo..hi {
+        let r = c.patch_offsets[j] - base..c.patch_offsets[j + 1] - base;
+        if r.is_empty() {
+            continue;
+        }
+        let pn = &mut nodes[r.clone()];
+        let pg = &mut grad[r];
+        let len = pn.len();
+        pn[0] = j as u32;
+        let mut used = 1;
+        pg.iter_mut().for_each(|g| *g = [0.0; 2]);
+        let inv = 1.0 / c.smoothing_area[j];
+        for &k in &c.nt[c.off[j]..c.off[j + 1]] {
+            let t = &c.tris[k as usize];
+            let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
+            // (A_k/3) B_k entries: b_i = (y_{i+1} - y_{i+2})/6, c_i = (x_{i+2} - x_{i+1})/6.
+            for a in 0..3 {
+                let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
+                let gx = (p1[1] - p2[1]) / 6.0 * inv;
+                let gy = (p2[0] - p1[0]) / 6.0 * inv;
+                let v = t[a];
+                let slot = match pn[..used].iter().position(|&w| w == v) {
+                    Some(s) => s,
+                    None => {
+                        debug_assert!(used < len);
+                        pn[used] = v;
+                        used += 1;
+                        used - 1
+                    }
+                };
+                pg[slot][0] += gx;
+                pg[slot][1] += gy;
+            }
+        }
+        debug_assert_eq!(used, len);
+    }
+}
+
+/// Runs `f(j, out_j)` for every node `j` in `lo..hi`, where `out_j` is node
+/// `j`'s CSR range of `out` (which starts at `offsets[lo]`), in parallel.
+fn split_fill<T: Send, F: Fn(usize, &mut [T]) + Sync>(
+    offsets: &[usize],
+    lo: usize,
+    hi: usize,
+    out: &mut [T],
+    f: &F,
+) {
+    if hi - lo > 1024 {
+        let mid = lo + (hi - lo) / 2;
+        let (a, b) = out.split_at_mut(offsets[mid] - offsets[lo]);
+        rayon::join(
+            || split_fill(offsets, lo, mid, a, f),
+            || split_fill(offsets, mid, hi, b, f),
+        );
+        return;
+    }
+    let base = offsets[lo];
+    for j in lo..hi {
+        f(j, &mut out[offsets[j] - base..offsets[j + 1] - base]);
+    }
+}
+
+fn next_after(t: &[u32; 3], v: u32) -> u32 {
+    let a = t.iter().position(|&w| w == v).expect("vertex of triangle");
+    t[(a + 1) % 3]
+}
+
+fn prev_before(t: &[u32; 3], v: u32) -> u32 {
+    let a = t.iter().position(|&w| w == v).expect("vertex of triangle");
+    t[(a + 2) % 3]
+}
+
+/// Signed area of triangle `t` (positive when counter-clockwise), m².
+pub fn signed_area(x: &[[f64; 2]], t: &[u32; 3]) -> f64 {
+    let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
+    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+}
+
+fn edge_lengths(x: &[[f64; 2]], t: &[u32; 3]) -> [f64; 3] {
+    let d = |i: usize, j: usize| {
+        let (p, q) = (x[t[i] as usize], x[t[j] as usize]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+    };
+    [d(1, 2), d(2, 0), d(0, 1)]
+}
+
+fn longest_edge(x: &[[f64; 2]], t: &[u32; 3]) -> f64 {
+    let l = edge_lengths(x, t);
+    l[0].max(l[1]).max(l[2])
+}
+
+/// Area and circumradius `R = abc / (4A)` of triangle `t`.
+pub fn area_circumradius(x: &[[f64; 2]], t: &[u32; 3]) -> (f64, f64) {
+    let a = signed_area(x, t);
+    let l = edge_lengths(x, t);
+    let r = if a > 0.0 {
+        l[0] * l[1] * l[2] / (4.0 * a)
+    } else {
+        f64::INFINITY
+    };
+    (a, r)
+}

@@ -1,0 +1,807 @@
+//! The explicit NSPFEM solver: nodal state, the velocity-Verlet
+//! update-stress-first step of method.md, boundary conditions, time step.
+//!
+//! A [`Model`] owns everything of one simulation. [`Model::step`] either
+//! succeeds or leaves the model exactly as it was: it writes into scratch
+//! buffers and a second mesh, and swaps them in only when the step is
+//! complete. A behaviour failure is retried with a smaller time step.
+
+mod timing;
+
+pub use timing::PhaseTimes;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::material::tensor::{stress_from_components, stress_to_voigt};
+use crate::material::{Behaviour, MaterialGroup, PropertyValue, WaveSpeedSource};
+use crate::mesh::{duplicate_nodes, Mesh, DEFAULT_ALPHA};
+
+/// Default Courant factor of the time step `Δt = cfl · h_min / c`.
+pub const DEFAULT_CFL: f64 = 0.9;
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Courant factor (method.md: 0.9).
+    pub cfl: f64,
+    /// Upper bound of the time step, s (`None`: only the CFL bound).
+    pub dt_max: Option<f64>,
+    /// How many times a failed step is retried with a smaller time step.
+    pub max_retries: u32,
+    /// Time-step factor for a retry when the behaviour proposes none below 1.
+    pub retry_factor: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            cfl: DEFAULT_CFL,
+            dt_max: None,
+            max_retries: 5,
+            retry_factor: 0.5,
+        }
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInfo {
+    /// Time step taken, s.
+    pub dt: f64,
+    /// Time at the end of the step, s.
+    pub time: f64,
+    /// Retries needed (0 when the first try succeeded).
+    pub retries: u32,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    du: Vec<[f64; 2]>,
+    deps: Vec<[f64; 3]>,
+    stress: Vec<[f64; 3]>,
+    f_int: Vec<[f64; 2]>,
+    x: Vec<[f64; 2]>,
+    u: Vec<[f64; 2]>,
+    v: Vec<[f64; 2]>,
+    a: Vec<[f64; 2]>,
+}
+
+/// One NSPFEM simulation.
+#[derive(Debug, Clone)]
+pub struct Model {
+    spacing: f64,
+    alpha: f64,
+    x: Vec<[f64; 2]>,
+    x0: Vec<[f64; 2]>,
+    u: Vec<[f64; 2]>,
+    v: Vec<[f64; 2]>,
+    a: Vec<[f64; 2]>,
+    mass: Vec<f64>,
+    initial_area: Vec<f64>,
+    prescribed: Vec<[bool; 2]>,
+    prescribed_v: Vec<[f64; 2]>,
+    f_ext: Vec<[f64; 2]>,
+    gravity: [f64; 2],
+    mesh: Mesh,
+    mesh_next: Mesh,
+    groups: Vec<MaterialGroup>,
+    /// Group and index within the group of every node (`u32::MAX`: none).
+    node_group: Vec<(u32, u32)>,
+    time: f64,
+    dt: f64,
+    dt0: f64,
+    options: SolverOptions,
+    prepared: bool,
+    steps: u64,
+    internal_work: f64,
+    times: PhaseTimes,
+    scratch: Scratch,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl Model {
+    /// Creates a model of the nodes `x` (m) with node spacing `spacing` (m)
+    /// and alpha-shape parameter `alpha` (`None`: 1.5).
+    ///
+    /// Fails when a coordinate is not finite, two nodes coincide, fewer than
+    /// three nodes are not collinear, or a node belongs to no kept triangle
+    /// (it would have no mass).
+    pub fn new(x: Vec<[f64; 2]>, spacing: f64, alpha: Option<f64>) -> Result<Model> {
+        let alpha = alpha.unwrap_or(DEFAULT_ALPHA);
+        if x.len() < 3 {
+            return Err(Error::invalid(format!(
+                "a model needs at least three non-collinear nodes, got {}",
+                x.len()
+            )));
+        }
+        if let Some(i) = x
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::Node {
+                node: i,
+                what: format!("non-finite coordinates ({}, {})", x[i][0], x[i][1]),
+            });
+        }
+        if let Some(&(d, f)) = duplicate_nodes(&x).first() {
+            return Err(Error::Node {
+                node: d,
+                what: format!(
+                    "coincides with node {f} at ({}, {}); remove duplicate nodes",
+                    x[d][0], x[d][1]
+                ),
+            });
+        }
+        let mesh = Mesh::build(&x, spacing, alpha)?;
+        if let Some(j) = (0..x.len()).find(|&j| mesh.is_isolated(j)) {
+            return Err(Error::Node {
+                node: j,
+                what: format!(
+                    "at ({}, {}) belongs to no triangle kept by the alpha filter \
+                     (spacing {spacing} m, alpha {alpha}), so it would have no mass; \
+                     move it closer to the others or increase the spacing or alpha",
+                    x[j][0], x[j][1]
+                ),
+            });
+        }
+        let n = x.len();
+        let initial_area = mesh.smoothing_areas().to_vec();
+        Ok(Model {
+            spacing,
+            alpha,
+            x0: x.clone(),
+            x,
+            u: vec![[0.0; 2]; n],
+            v: vec![[0.0; 2]; n],
+            a: vec![[0.0; 2]; n],
+            mass: vec![0.0; n],
+            initial_area,
+            prescribed: vec![[false; 2]; n],
+            prescribed_v: vec![[0.0; 2]; n],
+            f_ext: vec![[0.0; 2]; n],
+            gravity: [0.0; 2],
+            mesh_next: mesh.clone(),
+            mesh,
+            groups: Vec::new(),
+            node_group: vec![(NONE, NONE); n],
+            time: 0.0,
+            dt: 0.0,
+            dt0: 0.0,
+            options: SolverOptions::default(),
+            prepared: false,
+            steps: 0,
+            internal_work: 0.0,
+            times: PhaseTimes::default(),
+            scratch: Scratch::default(),
+        })
+    }
+
+    fn check_node(&self, node: usize) -> Result<()> {
+        if node < self.x.len() {
+            Ok(())
+        } else {
+            Err(Error::Node {
+                node,
+                what: format!("index out of range (the model has {} nodes)", self.x.len()),
+            })
+        }
+    }
+
+    /// Assigns a behaviour with density `density` (kg/m³) and material
+    /// properties to `nodes`. Returns the group index. A node may belong to
+    /// one material only.
+    pub fn add_material(
+        &mut self,
+        name: &str,
+        behaviour: Arc<dyn Behaviour>,
+        density: f64,
+        nodes: &[usize],
+        properties: &[(String, PropertyValue)],
+    ) -> Result<usize> {
+        if nodes.is_empty() {
+            return Err(Error::invalid(format!("material `{name}` has no nodes")));
+        }
+        if self.groups.iter().any(|g| g.name() == name) {
+            return Err(Error::invalid(format!(
+                "material `{name}` is defined twice"
+            )));
+        }
+        for &j in nodes {
+            self.check_node(j)?;
+            let (g, _) = self.node_group[j];
+            if g != NONE {
+                return Err(Error::Node {
+                    node: j,
+                    what: format!(
+                        "already belongs to material `{}`, cannot also be in `{name}`",
+                        self.groups[g as usize].name()
+                    ),
+                });
+            }
+        }
+        let group = MaterialGroup::new(name, behaviour, density, nodes.to_vec(), properties)?;
+        let gi = self.groups.len();
+        for (i, &j) in nodes.iter().enumerate() {
+            self.node_group[j] = (gi as u32, i as u32);
+            self.mass[j] = density * self.initial_area[j];
+        }
+        self.groups.push(group);
+        self.prepared = false;
+        Ok(gi)
+    }
+
+    /// The material groups.
+    pub fn materials(&self) -> &[MaterialGroup] {
+        &self.groups
+    }
+
+    /// Index of the material named `name`.
+    pub fn material_index(&self, name: &str) -> Result<usize> {
+        self.groups
+            .iter()
+            .position(|g| g.name() == name)
+            .ok_or_else(|| {
+                Error::invalid(format!(
+                    "no material named `{name}`; materials: [{}]",
+                    self.groups
+                        .iter()
+                        .map(|g| g.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })
+    }
+
+    /// Mutable access to a material group (to set state variables).
+    pub fn material_mut(&mut self, index: usize) -> Result<&mut MaterialGroup> {
+        let n = self.groups.len();
+        self.prepared = false;
+        self.groups.get_mut(index).ok_or_else(|| {
+            Error::invalid(format!(
+                "material index {index} out of range ({n} materials)"
+            ))
+        })
+    }
+
+    /// Material (group index) and index within it of node `j`, if assigned.
+    pub fn material_of(&self, j: usize) -> Option<(usize, usize)> {
+        let (g, i) = self.node_group[j];
+        (g != NONE).then_some((g as usize, i as usize))
+    }
+
+    /// Sets gravity, m/s².
+    pub fn set_gravity(&mut self, g: [f64; 2]) -> Result<()> {
+        if !(g[0].is_finite() && g[1].is_finite()) {
+            return Err(Error::invalid(format!("gravity {g:?} is not finite")));
+        }
+        self.gravity = g;
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// Prescribes the velocity (m/s) of degree of freedom `dof` (0: x, 1: y)
+    /// of `node`. The velocity is set now and kept.
+    pub fn prescribe_velocity(&mut self, node: usize, dof: usize, value: f64) -> Result<()> {
+        self.check_node(node)?;
+        if dof > 1 {
+            return Err(Error::invalid(format!(
+                "degree of freedom {dof} is not 0 (x) or 1 (y)"
+            )));
+        }
+        if !value.is_finite() {
+            return Err(Error::Node {
+                node,
+                what: format!("prescribed velocity {value} is not finite"),
+            });
+        }
+        self.prescribed[node][dof] = true;
+        self.prescribed_v[node][dof] = value;
+        self.v[node][dof] = value;
+        self.a[node][dof] = 0.0;
+        Ok(())
+    }
+
+    /// Frees a prescribed degree of freedom.
+    pub fn release_velocity(&mut self, node: usize, dof: usize) -> Result<()> {
+        self.check_node(node)?;
+        if dof > 1 {
+            return Err(Error::invalid(format!(
+                "degree of freedom {dof} is not 0 (x) or 1 (y)"
+            )));
+        }
+        self.prescribed[node][dof] = false;
+        Ok(())
+    }
+
+    /// Sets the external nodal force of `node`, N per metre of thickness.
+    pub fn set_external_force(&mut self, node: usize, f: [f64; 2]) -> Result<()> {
+        self.check_node(node)?;
+        if !(f[0].is_finite() && f[1].is_finite()) {
+            return Err(Error::Node {
+                node,
+                what: format!("external force {f:?} is not finite"),
+            });
+        }
+        self.f_ext[node] = f;
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// Sets the velocity of `node`, m/s (prescribed components keep their
+    /// prescribed value).
+    pub fn set_velocity(&mut self, node: usize, v: [f64; 2]) -> Result<()> {
+        self.check_node(node)?;
+        if !(v[0].is_finite() && v[1].is_finite()) {
+            return Err(Error::Node {
+                node,
+                what: format!("velocity {v:?} is not finite"),
+            });
+        }
+        for d in 0..2 {
+            self.v[node][d] = if self.prescribed[node][d] {
+                self.prescribed_v[node][d]
+            } else {
+                v[d]
+            };
+        }
+        Ok(())
+    }
+
+    /// Sets the stress of `node` (Pa, components xx, yy, zz, xy; tension
+    /// positive). For a behaviour with an `ElasticStrain` it is set to match.
+    pub fn set_stress(
+        &mut self,
+        node: usize,
+        sxx: f64,
+        syy: f64,
+        szz: f64,
+        sxy: f64,
+    ) -> Result<()> {
+        self.check_node(node)?;
+        let Some((g, i)) = self.material_of(node) else {
+            return Err(Error::Node {
+                node,
+                what: "has no material; assign one before its stress".into(),
+            });
+        };
+        self.groups[g].set_stress(i, stress_from_components(sxx, syy, szz, sxy))?;
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// Geostatic initial stress `σ_v = −ρ g D`, `σ_h = σ_zz = K0 σ_v`
+    /// (compression negative), with `D = surface(x) − y` the depth below the
+    /// free surface (m) and `g` the magnitude of the gravity set.
+    pub fn set_geostatic_stress(&mut self, k0: f64, surface: impl Fn(f64) -> f64) -> Result<()> {
+        if !(k0.is_finite() && k0 >= 0.0) {
+            return Err(Error::invalid(format!(
+                "K0 must be a non-negative number, got {k0}"
+            )));
+        }
+        let g = (self.gravity[0].powi(2) + self.gravity[1].powi(2)).sqrt();
+        for j in 0..self.x.len() {
+            let Some((gi, i)) = self.material_of(j) else {
+                continue;
+            };
+            let rho = self.groups[gi].density(i);
+            let depth = (surface(self.x[j][0]) - self.x[j][1]).max(0.0);
+            let sv = -rho * g * depth;
+            self.set_stress(j, k0 * sv, sv, k0 * sv, 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// Solver settings.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Changes the solver settings.
+    pub fn set_options(&mut self, o: SolverOptions) -> Result<()> {
+        if !(o.cfl > 0.0 && o.cfl <= 1.0) {
+            return Err(Error::invalid(format!(
+                "cfl must be in (0, 1], got {}",
+                o.cfl
+            )));
+        }
+        if let Some(d) = o.dt_max {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(Error::invalid(format!("dt_max must be positive, got {d}")));
+            }
+        }
+        if !(o.retry_factor > 0.0 && o.retry_factor < 1.0) {
+            return Err(Error::invalid(format!(
+                "retry_factor must be in (0, 1), got {}",
+                o.retry_factor
+            )));
+        }
+        self.options = o;
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// The wave speed the time step uses (largest over the materials), m/s,
+    /// and where it comes from.
+    pub fn wave_speed(&self) -> (f64, WaveSpeedSource) {
+        self.groups.iter().map(|g| g.wave_speed()).fold(
+            (0.0, WaveSpeedSource::ElasticProperties),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
+    }
+
+    fn cfl_dt(&self, mesh: &Mesh) -> f64 {
+        let c = self.wave_speed().0;
+        let dt = self.options.cfl * mesh.h_min() / c;
+        match self.options.dt_max {
+            Some(m) => dt.min(m),
+            None => dt,
+        }
+    }
+
+    /// Checks that every node has a material and computes the initial
+    /// accelerations and time step. Called by the first step; call it to see
+    /// `dt` before stepping.
+    pub fn prepare(&mut self) -> Result<()> {
+        if self.prepared {
+            return Ok(());
+        }
+        if let Some(j) = (0..self.x.len()).find(|&j| self.node_group[j].0 == NONE) {
+            return Err(Error::Node {
+                node: j,
+                what: format!("at ({}, {}) has no material", self.x[j][0], self.x[j][1]),
+            });
+        }
+        let n = self.x.len();
+        let s = &mut self.scratch;
+        for buf in [
+            &mut s.du,
+            &mut s.f_int,
+            &mut s.x,
+            &mut s.u,
+            &mut s.v,
+            &mut s.a,
+        ] {
+            buf.resize(n, [0.0; 2]);
+        }
+        s.deps.resize(n, [0.0; 3]);
+        s.stress.resize(n, [0.0; 3]);
+        // Initial acceleration from the initial stress.
+        self.gather_stress(false);
+        let mut a = std::mem::take(&mut self.scratch.a);
+        let mut f = std::mem::take(&mut self.scratch.f_int);
+        self.mesh.internal_forces(&self.scratch.stress, &mut f);
+        self.accelerations(&f, &mut a);
+        if let Some(j) = a
+            .iter()
+            .position(|a| !(a[0].is_finite() && a[1].is_finite()))
+        {
+            return Err(Error::NonFinite {
+                field: "initial acceleration".into(),
+                node: j,
+                time: self.time,
+            });
+        }
+        self.a.copy_from_slice(&a);
+        self.scratch.a = a;
+        self.scratch.f_int = f;
+        self.dt = self.cfl_dt(&self.mesh);
+        if self.steps == 0 {
+            self.dt0 = self.dt;
+        }
+        self.prepared = true;
+        Ok(())
+    }
+
+    /// Nodal stresses `[σ_xx, σ_yy, σ_xy]` into the scratch buffer, from `s0`
+    /// (`end = false`) or from the end of the step being computed.
+    fn gather_stress(&mut self, end: bool) {
+        let groups = &self.groups;
+        for (j, s) in self.scratch.stress.iter_mut().enumerate() {
+            let (g, i) = self.node_group[j];
+            let g = &groups[g as usize];
+            let v = if end {
+                g.stress1(i as usize)
+            } else {
+                g.stress(i as usize)
+            };
+            *s = stress_to_voigt(v);
+        }
+    }
+
+    /// `a = (f_ext + f_body − f_int)/m`, zero at prescribed dofs.
+    fn accelerations(&self, f_int: &[[f64; 2]], a: &mut [[f64; 2]]) {
+        for j in 0..a.len() {
+            let m = self.mass[j];
+            for d in 0..2 {
+                a[j][d] = if self.prescribed[j][d] {
+                    0.0
+                } else {
+                    (self.f_ext[j][d] + m * self.gravity[d] - f_int[j][d]) / m
+                };
+            }
+        }
+    }
+
+    /// One explicit step (method.md, "One explicit step"). On failure the
+    /// model is exactly as before the call.
+    pub fn step(&mut self) -> Result<StepInfo> {
+        self.step_capped(f64::INFINITY)
+    }
+
+    /// One step whose time step is at most `dt_cap` (s).
+    pub fn step_capped(&mut self, dt_cap: f64) -> Result<StepInfo> {
+        self.prepare()?;
+        let mut dt = self.dt.min(dt_cap);
+        let mut retries = 0;
+        loop {
+            match self.try_step(dt) {
+                Ok(()) => break,
+                Err(StepFailure::Behaviour {
+                    group,
+                    point,
+                    message,
+                    rdt,
+                }) => {
+                    if retries >= self.options.max_retries {
+                        let g = &self.groups[group];
+                        return Err(Error::Integration {
+                            behaviour: g.behaviour().info().name.clone(),
+                            node: g.nodes()[point],
+                            time: self.time,
+                            dt,
+                            message: format!(
+                                "{message} (after {retries} retries with smaller time steps)"
+                            ),
+                        });
+                    }
+                    let f = if rdt > 0.0 && rdt < 1.0 {
+                        rdt.max(0.01)
+                    } else {
+                        self.options.retry_factor
+                    };
+                    dt *= f;
+                    retries += 1;
+                }
+                Err(StepFailure::Error(e)) => return Err(e),
+            }
+        }
+        self.commit(dt);
+        Ok(StepInfo {
+            dt,
+            time: self.time,
+            retries,
+        })
+    }
+
+    /// Computes a step of `dt` into the scratch buffers, the groups' `s1` and
+    /// `mesh_next`; commits nothing.
+    fn try_step(&mut self, dt: f64) -> std::result::Result<(), StepFailure> {
+        let n = self.x.len();
+        let t0 = Instant::now();
+        // 1–2: half-step velocity, displacement increment, new positions.
+        {
+            let s = &mut self.scratch;
+            for j in 0..n {
+                for d in 0..2 {
+                    let vh = self.v[j][d] + 0.5 * dt * self.a[j][d];
+                    s.v[j][d] = vh;
+                    s.du[j][d] = vh * dt;
+                    s.u[j][d] = self.u[j][d] + s.du[j][d];
+                    s.x[j][d] = self.x[j][d] + s.du[j][d];
+                }
+            }
+        }
+        let t1 = Instant::now();
+        self.times.update += t1 - t0;
+        // 3: strain increments on the current mesh, behaviour integration.
+        self.mesh
+            .strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        let t2 = Instant::now();
+        self.times.strain += t2 - t1;
+        for (gi, g) in self.groups.iter_mut().enumerate() {
+            g.integrate(dt, &self.scratch.deps)
+                .map_err(|f| StepFailure::Behaviour {
+                    group: gi,
+                    point: f.point,
+                    message: f.message,
+                    rdt: f.rdt,
+                })?;
+        }
+        let t3 = Instant::now();
+        self.times.integration += t3 - t2;
+        // 4: new mesh, internal forces from the new stresses.
+        let mt = self
+            .mesh_next
+            .rebuild_timed(&self.scratch.x, self.spacing, self.alpha)
+            .map_err(StepFailure::Error)?;
+        self.times.triangulation += mt.0;
+        self.times.filter_b_tilde += mt.1;
+        let t4 = Instant::now();
+        self.gather_stress(true);
+        let mut f = std::mem::take(&mut self.scratch.f_int);
+        self.mesh_next.internal_forces(&self.scratch.stress, &mut f);
+        let t5 = Instant::now();
+        self.times.internal_force += t5 - t4;
+        // 5–6: accelerations, second half-step.
+        let mut a = std::mem::take(&mut self.scratch.a);
+        self.accelerations(&f, &mut a);
+        self.scratch.f_int = f;
+        let s = &mut self.scratch;
+        for j in 0..n {
+            for d in 0..2 {
+                if self.prescribed[j][d] {
+                    s.v[j][d] = self.prescribed_v[j][d];
+                } else {
+                    s.v[j][d] += 0.5 * dt * a[j][d];
+                }
+            }
+        }
+        s.a = a;
+        if let Some(j) = (0..n).find(|&j| {
+            !(s.a[j][0].is_finite()
+                && s.a[j][1].is_finite()
+                && s.v[j][0].is_finite()
+                && s.v[j][1].is_finite())
+        }) {
+            return Err(StepFailure::Error(Error::NonFinite {
+                field: "acceleration or velocity".into(),
+                node: j,
+                time: self.time,
+            }));
+        }
+        self.times.update += t5.elapsed();
+        Ok(())
+    }
+
+    fn commit(&mut self, dt: f64) {
+        let s = &mut self.scratch;
+        std::mem::swap(&mut self.x, &mut s.x);
+        std::mem::swap(&mut self.u, &mut s.u);
+        std::mem::swap(&mut self.v, &mut s.v);
+        std::mem::swap(&mut self.a, &mut s.a);
+        std::mem::swap(&mut self.mesh, &mut self.mesh_next);
+        self.internal_work += self
+            .groups
+            .iter()
+            .map(|g| g.increment_work(self.mesh_next.smoothing_areas()))
+            .sum::<f64>();
+        for g in &mut self.groups {
+            g.commit();
+        }
+        self.time += dt;
+        self.steps += 1;
+        self.dt = self.cfl_dt(&self.mesh);
+    }
+
+    /// Steps until `t_end` (s), shortening the last step to end on it.
+    /// Returns the number of steps taken.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<u64> {
+        let start = self.steps;
+        while self.time < t_end * (1.0 - 1e-12) {
+            self.step_capped(t_end - self.time)?;
+        }
+        Ok(self.steps - start)
+    }
+
+    /// Number of nodes.
+    pub fn n_nodes(&self) -> usize {
+        self.x.len()
+    }
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Time step of the next step, s (0 before [`Model::prepare`]).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Time step of the initial mesh, s.
+    pub fn dt0(&self) -> f64 {
+        self.dt0
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Node spacing, m.
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+    /// Alpha-shape parameter.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+    /// Current positions, m.
+    pub fn positions(&self) -> &[[f64; 2]] {
+        &self.x
+    }
+    /// Initial positions, m.
+    pub fn initial_positions(&self) -> &[[f64; 2]] {
+        &self.x0
+    }
+    /// Displacements, m.
+    pub fn displacements(&self) -> &[[f64; 2]] {
+        &self.u
+    }
+    /// Velocities, m/s.
+    pub fn velocities(&self) -> &[[f64; 2]] {
+        &self.v
+    }
+    /// Accelerations, m/s².
+    pub fn accelerations_now(&self) -> &[[f64; 2]] {
+        &self.a
+    }
+    /// Nodal masses, kg per metre of thickness (constant: `ρ Ã_j` of the
+    /// initial mesh).
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+    /// The current mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+    /// Gravity, m/s².
+    pub fn gravity(&self) -> [f64; 2] {
+        self.gravity
+    }
+    /// Prescribed-velocity mask.
+    pub fn prescribed(&self) -> &[[bool; 2]] {
+        &self.prescribed
+    }
+    /// Stress of node `j` (MFront 4-vector `(xx, yy, zz, √2·xy)`, Pa).
+    pub fn stress(&self, j: usize) -> [f64; 4] {
+        let (g, i) = self.node_group[j];
+        if g == NONE {
+            return [0.0; 4];
+        }
+        let s = self.groups[g as usize].stress(i as usize);
+        [s[0], s[1], s[2], s[3]]
+    }
+    /// Total strain of node `j` (MFront 4-vector `(xx, yy, zz, √2·xy)`).
+    pub fn strain(&self, j: usize) -> [f64; 4] {
+        let (g, i) = self.node_group[j];
+        if g == NONE {
+            return [0.0; 4];
+        }
+        let s = self.groups[g as usize].strain(i as usize);
+        [s[0], s[1], s[2], s[3]]
+    }
+    /// Value of internal state variable `name` at node `j` (empty when the
+    /// node's behaviour has no such variable).
+    pub fn internal_state(&self, j: usize, name: &str) -> Option<&[f64]> {
+        let (g, i) = self.material_of(j)?;
+        let grp = &self.groups[g];
+        let (o, size) = grp.behaviour().info().internal_state_variable(name).ok()?;
+        Some(&grp.internal_state(i)[o..o + size])
+    }
+    /// Kinetic energy, J per metre of thickness.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.v
+            .iter()
+            .zip(&self.mass)
+            .map(|(v, m)| 0.5 * m * (v[0] * v[0] + v[1] * v[1]))
+            .sum()
+    }
+    /// Work done by the stresses since the start, `Σ_steps Σ_j Ã_j ½(σ0+σ1):Δε`,
+    /// J per metre (elastic stored energy plus dissipation).
+    pub fn internal_work(&self) -> f64 {
+        self.internal_work
+    }
+    /// Accumulated wall time per phase of the step.
+    pub fn phase_times(&self) -> &PhaseTimes {
+        &self.times
+    }
+}
+
+enum StepFailure {
+    Behaviour {
+        group: usize,
+        point: usize,
+        message: String,
+        rdt: f64,
+    },
+    Error(Error),
+}
