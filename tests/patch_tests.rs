@@ -1,0 +1,379 @@
+//! Patch tests of the smoothed strain–displacement operator `B̃` and of the
+//! internal force (method.md, "Mesh, rebuilt at every step"), on random node
+//! clouds: a unit square and a disc, each with nodes at spacing `h` on the
+//! boundary and a saturated random interior (minimum distance 0.6 h), so that
+//! no interior triangle exceeds the alpha radius and the kept triangles tile
+//! the boundary polygon.
+//!
+//! Tolerances are relative to the scale of the quantity: the strain to
+//! `Σ_i |g_i| |u_i|` (the size of the terms of `B̃ u`), the internal force to
+//! `|σ| h`, the patch sums of `B̃` to `Σ_i |g_i|`.
+
+use nspfem::mesh::Mesh;
+
+// ---------------------------------------------------------------------------
+// Deterministic random numbers (splitmix64) and node clouds.
+
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+}
+
+/// Adds random points inside `inside` (box `bbox`) at distance ≥ `d` from
+/// each other and from the points already in `pts`: dart throwing, then a
+/// sweep over candidate positions every `d/4` so that the result is (close
+/// to) saturated: no disc of radius ≈ 0.7 d inside the domain is empty.
+fn fill_saturated(
+    pts: &mut Vec<[f64; 2]>,
+    seed: u64,
+    d: f64,
+    bbox: [f64; 4],
+    inside: impl Fn([f64; 2]) -> bool,
+) {
+    let mut rng = SplitMix64(seed);
+    let [x0, x1, y0, y1] = bbox;
+    let cell = d / std::f64::consts::SQRT_2;
+    let nx = ((x1 - x0) / cell).ceil() as usize + 1;
+    let ny = ((y1 - y0) / cell).ceil() as usize + 1;
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+    let index = |p: [f64; 2]| -> Option<(usize, usize)> {
+        let (ci, cj) = ((p[0] - x0) / cell, (p[1] - y0) / cell);
+        (ci >= 0.0 && cj >= 0.0 && (ci as usize) < nx && (cj as usize) < ny)
+            .then_some((ci as usize, cj as usize))
+    };
+    for (k, &p) in pts.iter().enumerate() {
+        if let Some((i, j)) = index(p) {
+            grid[j * nx + i].push(k as u32);
+        }
+    }
+    let mut try_add = |pts: &mut Vec<[f64; 2]>, p: [f64; 2]| {
+        if !inside(p) {
+            return;
+        }
+        let Some((ci, cj)) = index(p) else { return };
+        for j in cj.saturating_sub(2)..(cj + 3).min(ny) {
+            for i in ci.saturating_sub(2)..(ci + 3).min(nx) {
+                for &q in &grid[j * nx + i] {
+                    let q = pts[q as usize];
+                    if (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) < d * d {
+                        return;
+                    }
+                }
+            }
+        }
+        grid[cj * nx + ci].push(pts.len() as u32);
+        pts.push(p);
+    };
+    let darts = 4 * nx * ny;
+    for _ in 0..darts {
+        let p = [rng.range(x0, x1), rng.range(y0, y1)];
+        try_add(pts, p);
+    }
+    let step = d / 4.0;
+    let (mx, my) = (((x1 - x0) / step) as usize, ((y1 - y0) / step) as usize);
+    for j in 0..=my {
+        for i in 0..=mx {
+            try_add(pts, [x0 + i as f64 * step, y0 + j as f64 * step]);
+        }
+    }
+}
+
+/// Unit square: nodes every `h` on the edges, saturated random interior at
+/// least `h/2` from the edges. Returns the nodes and the domain area.
+fn square_cloud(seed: u64, h: f64) -> (Vec<[f64; 2]>, f64) {
+    let m = (1.0 / h).round() as usize;
+    let mut x = Vec::new();
+    for k in 0..m {
+        let s = k as f64 * h;
+        x.push([s, 0.0]);
+        x.push([1.0, s]);
+        x.push([1.0 - s, 1.0]);
+        x.push([0.0, 1.0 - s]);
+    }
+    let e = 0.5 * h;
+    fill_saturated(&mut x, seed, 0.6 * h, [0.0, 1.0, 0.0, 1.0], |p| {
+        p[0] > e && p[0] < 1.0 - e && p[1] > e && p[1] < 1.0 - e
+    });
+    (x, 1.0)
+}
+
+/// Disc of radius 1 centred at (0.3, -0.2): `m` nodes on the circle (spacing
+/// ≈ h), saturated random interior at least `h/2` inside the circle. Returns
+/// the nodes and the area of the boundary polygon.
+fn disc_cloud(seed: u64, h: f64) -> (Vec<[f64; 2]>, f64) {
+    let c = [0.3, -0.2];
+    let m = (2.0 * std::f64::consts::PI / h).round() as usize;
+    let mut x = Vec::new();
+    for k in 0..m {
+        let t = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
+        x.push([c[0] + t.cos(), c[1] + t.sin()]);
+    }
+    let mut poly = 0.0;
+    for k in 0..m {
+        let (p, q) = (x[k], x[(k + 1) % m]);
+        poly += 0.5 * (p[0] * q[1] - q[0] * p[1]);
+    }
+    let r = 1.0 - 0.5 * h;
+    fill_saturated(
+        &mut x,
+        seed,
+        0.6 * h,
+        [c[0] - 1.0, c[0] + 1.0, c[1] - 1.0, c[1] + 1.0],
+        |p| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) < r * r,
+    );
+    (x, poly)
+}
+
+fn clouds() -> Vec<(&'static str, Vec<[f64; 2]>, f64, f64)> {
+    let h = 0.04;
+    let (sq, sq_area) = square_cloud(21, h);
+    let (dc, dc_area) = disc_cloud(22, h);
+    vec![("square", sq, sq_area, h), ("disc", dc, dc_area, h)]
+}
+
+// ---------------------------------------------------------------------------
+
+#[test]
+fn kept_triangles_tile_the_domain_and_smoothing_areas_sum_to_it() {
+    for (name, x, domain, h) in clouds() {
+        let mesh = Mesh::build(&x, h, 1.5).unwrap();
+        let sum_tri: f64 = mesh.triangle_areas().iter().sum();
+        let sum_at: f64 = mesh.smoothing_areas().iter().sum();
+        assert!(
+            (sum_at - sum_tri).abs() <= 1e-12 * sum_tri,
+            "{name}: Σ Ã = {sum_at} vs Σ A_k = {sum_tri}"
+        );
+        assert!(
+            (sum_tri - domain).abs() <= 1e-12 * domain,
+            "{name}: Σ A_k = {sum_tri} vs domain {domain}"
+        );
+        for (j, &a) in mesh.smoothing_areas().iter().enumerate() {
+            assert!(a > 0.0, "{name}: node {j} has Ã = {a}");
+            let around: f64 = mesh
+                .triangles_of(j)
+                .iter()
+                .map(|&k| mesh.triangle_areas()[k as usize] / 3.0)
+                .sum();
+            assert!((a - around).abs() <= 1e-14 * a, "{name}: Ã_{j}");
+        }
+        eprintln!(
+            "{name}: {} nodes, {} kept of {} Delaunay triangles, {} boundary nodes",
+            x.len(),
+            mesh.triangles().len(),
+            mesh.delaunay_triangles().len(),
+            mesh.boundary().iter().filter(|&&b| b).count()
+        );
+    }
+}
+
+#[test]
+fn linear_displacement_gives_exact_constant_strain_at_every_node() {
+    let mut rng = SplitMix64(7);
+    for (name, x, _, h) in clouds() {
+        let mesh = Mesh::build(&x, h, 1.5).unwrap();
+        for _ in 0..3 {
+            let a = [
+                [rng.range(-1e-2, 1e-2), rng.range(-1e-2, 1e-2)],
+                [rng.range(-1e-2, 1e-2), rng.range(-1e-2, 1e-2)],
+            ];
+            let b = [rng.range(-1e-2, 1e-2), rng.range(-1e-2, 1e-2)];
+            let du: Vec<[f64; 2]> = x
+                .iter()
+                .map(|p| {
+                    [
+                        a[0][0] * p[0] + a[0][1] * p[1] + b[0],
+                        a[1][0] * p[0] + a[1][1] * p[1] + b[1],
+                    ]
+                })
+                .collect();
+            let exact = [a[0][0], a[1][1], a[0][1] + a[1][0]];
+            let mut eps = vec![[0.0; 3]; x.len()];
+            mesh.strain_increments(&du, &mut eps);
+            let mut worst = 0.0f64;
+            let mut n_interior = 0;
+            // Every node with a kept triangle (boundary ones included: each
+            // B_k reproduces a linear field exactly).
+            for (j, e) in eps.iter().enumerate() {
+                let (nb, g) = mesh.patch(j);
+                let scale: f64 = nb
+                    .iter()
+                    .zip(g)
+                    .map(|(&i, g)| {
+                        let u = du[i as usize];
+                        (g[0].abs() + g[1].abs()) * (u[0].abs() + u[1].abs())
+                    })
+                    .sum();
+                for c in 0..3 {
+                    let err = (e[c] - exact[c]).abs() / scale;
+                    worst = worst.max(err);
+                    assert!(
+                        err <= 1e-12,
+                        "{name}: node {j} (boundary {}) strain[{c}] = {:e}, exact {:e}",
+                        mesh.boundary()[j],
+                        e[c],
+                        exact[c]
+                    );
+                }
+                n_interior += !mesh.boundary()[j] as usize;
+            }
+            assert!(n_interior > x.len() / 2, "{name}: too few interior nodes");
+            eprintln!("{name}: strain patch test, max error / scale = {worst:e}");
+        }
+    }
+}
+
+#[test]
+fn constant_stress_gives_zero_interior_force_and_balanced_boundary_force() {
+    for (name, x, domain, h) in clouds() {
+        let mesh = Mesh::build(&x, h, 1.5).unwrap();
+        let sigma = [3.0e5, -1.2e5, 0.7e5];
+        let stress = vec![sigma; x.len()];
+        let mut f = vec![[0.0; 2]; x.len()];
+        mesh.internal_forces(&stress, &mut f);
+        let s_norm = sigma.iter().map(|s| s * s).sum::<f64>().sqrt();
+        let scale = s_norm * h;
+        let mut worst = 0.0f64;
+        let mut sum = [0.0; 2];
+        let mut sum_abs = 0.0;
+        // Virial: Σ_i f_i ⊗ x_i = Ω σ for f_int = Σ_k A_k B_kᵀ σ.
+        let mut virial = [[0.0; 2]; 2];
+        for (j, fj) in f.iter().enumerate() {
+            assert!(fj[0].is_finite() && fj[1].is_finite(), "{name}: node {j}");
+            if !mesh.boundary()[j] {
+                let e = fj[0].abs().max(fj[1].abs()) / scale;
+                worst = worst.max(e);
+                assert!(e <= 1e-9, "{name}: interior node {j} force {fj:?}");
+            }
+            sum[0] += fj[0];
+            sum[1] += fj[1];
+            sum_abs += fj[0].abs() + fj[1].abs();
+            for a in 0..2 {
+                for b in 0..2 {
+                    virial[a][b] += fj[a] * x[j][b];
+                }
+            }
+        }
+        assert!(sum_abs > 10.0 * scale, "{name}: no boundary force at all");
+        assert!(
+            sum[0].abs().max(sum[1].abs()) <= 1e-12 * sum_abs,
+            "{name}: boundary forces sum to {sum:?}"
+        );
+        let s2 = [[sigma[0], sigma[2]], [sigma[2], sigma[1]]];
+        for a in 0..2 {
+            for b in 0..2 {
+                let want = domain * s2[a][b];
+                assert!(
+                    (virial[a][b] - want).abs() <= 1e-10 * s_norm * domain,
+                    "{name}: Σ f_{a} x_{b} = {:e}, Ω σ = {want:e}",
+                    virial[a][b]
+                );
+            }
+        }
+        eprintln!("{name}: stress patch test, max interior |f| / (|σ| h) = {worst:e}");
+    }
+}
+
+#[test]
+fn b_tilde_entries_sum_to_zero_over_every_patch() {
+    for (name, x, _, h) in clouds() {
+        let mesh = Mesh::build(&x, h, 1.5).unwrap();
+        let mut worst = 0.0f64;
+        for j in 0..x.len() {
+            let (nb, g) = mesh.patch(j);
+            assert!(!nb.is_empty() && nb[0] as usize == j, "{name}: patch {j}");
+            let mut sorted = nb.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            assert_eq!(
+                sorted.len(),
+                nb.len(),
+                "{name}: repeated neighbour in patch {j}"
+            );
+            for c in 0..2 {
+                let s: f64 = g.iter().map(|g| g[c]).sum();
+                let a: f64 = g.iter().map(|g| g[c].abs()).sum();
+                worst = worst.max(s.abs() / a);
+                assert!(
+                    s.abs() <= 1e-12 * a,
+                    "{name}: Σ g[{c}] over patch {j} = {s:e}"
+                );
+            }
+            // Symmetry of the patch relation: j is in the patch of each neighbour.
+            for &i in nb {
+                assert!(
+                    mesh.patch(i as usize).0.contains(&(j as u32)),
+                    "{name}: {i}↔{j}"
+                );
+            }
+        }
+        eprintln!("{name}: max |Σ g| / Σ |g| = {worst:e}");
+    }
+}
+
+#[test]
+fn rebuild_into_used_buffers_equals_a_fresh_build() {
+    let (big, _) = disc_cloud(31, 0.03);
+    let (small, _) = square_cloud(32, 0.05);
+    let mut mesh = Mesh::build(&big, 0.03, 1.5).unwrap();
+    mesh.rebuild(&small, 0.05, 1.5).unwrap();
+    let fresh = Mesh::build(&small, 0.05, 1.5).unwrap();
+    assert_eq!(mesh.n_nodes(), fresh.n_nodes());
+    assert_eq!(mesh.triangles(), fresh.triangles());
+    assert_eq!(mesh.triangle_areas(), fresh.triangle_areas());
+    assert_eq!(mesh.smoothing_areas(), fresh.smoothing_areas());
+    assert_eq!(mesh.boundary(), fresh.boundary());
+    assert_eq!(mesh.h_min(), fresh.h_min());
+    for j in 0..small.len() {
+        assert_eq!(mesh.patch(j), fresh.patch(j), "patch {j}");
+    }
+    let du: Vec<[f64; 2]> = small.iter().map(|p| [p[1] * 1e-3, -p[0] * 2e-3]).collect();
+    let (mut e1, mut e2) = (vec![[0.0; 3]; small.len()], vec![[0.0; 3]; small.len()]);
+    mesh.strain_increments(&du, &mut e1);
+    fresh.strain_increments(&du, &mut e2);
+    assert_eq!(e1, e2);
+    let stress: Vec<[f64; 3]> = small.iter().map(|p| [p[0], p[1], p[0] * p[1]]).collect();
+    let (mut f1, mut f2) = (vec![[0.0; 2]; small.len()], vec![[0.0; 2]; small.len()]);
+    mesh.internal_forces(&stress, &mut f1);
+    fresh.internal_forces(&stress, &mut f2);
+    assert_eq!(f1, f2);
+}
+
+#[test]
+fn isolated_node_gets_zero_strain_and_force_without_nan() {
+    let (mut x, _) = square_cloud(41, 0.1);
+    let far = x.len();
+    x.push([5.0, 5.0]);
+    let mesh = Mesh::build(&x, 0.1, 1.5).unwrap();
+    assert!(mesh.is_isolated(far) && mesh.boundary()[far]);
+    assert_eq!(mesh.smoothing_areas()[far], 0.0);
+    assert!(mesh.patch(far).0.is_empty());
+    for j in 0..x.len() {
+        assert!(
+            !mesh.patch(j).0.contains(&(far as u32)),
+            "isolated node in patch {j}"
+        );
+    }
+    let du: Vec<[f64; 2]> = x.iter().map(|p| [p[0] * 1e-3, p[1] * 1e-3]).collect();
+    let mut eps = vec![[f64::NAN; 3]; x.len()];
+    mesh.strain_increments(&du, &mut eps);
+    assert_eq!(eps[far], [0.0; 3]);
+    assert!(eps.iter().flatten().all(|e| e.is_finite()));
+    let stress = vec![[1.0, 2.0, 3.0]; x.len()];
+    let mut f = vec![[f64::NAN; 2]; x.len()];
+    mesh.internal_forces(&stress, &mut f);
+    assert_eq!(f[far], [0.0; 2]);
+    assert!(f.iter().flatten().all(|v| v.is_finite()));
+}
