@@ -1,1 +1,11 @@
-//! Input and output: scenario files, node sets, VTK, CSV, JSON, PNG.
+//! Input and output: scenario files (TOML), node sets (generator, gmsh),
+//! VTK series, `history.csv`, PNG plots and `summary.json`.
+
+pub mod history;
+pub mod nodes;
+pub mod run;
+pub mod scenario;
+pub mod vtk;
+
+pub use run::{run_scenario, RunOptions, RunResult};
+pub use scenario::Scenario;

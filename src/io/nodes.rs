@@ -1,0 +1,215 @@
+//! Node sets: a generator for rectangles and polygons at spacing `h`, and
+//! gmsh `.msh` files (nodes only).
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// Lattice of the interior nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Lattice {
+    /// Square lattice of spacing `h`.
+    Square,
+    /// Triangular (hexagonal) lattice: rows `h·√3/2` apart, offset by `h/2`.
+    Triangular,
+}
+
+/// Nodes of the rectangle `[x0, x0+lx] × [y0, y0+ly]`. With the square
+/// lattice, `round(l/h)` equal intervals in each direction (so exactly `h`
+/// when `l` is a multiple of `h`); with the triangular lattice, the boundary
+/// is discretised like a polygon's.
+pub fn rectangle(
+    origin: [f64; 2],
+    size: [f64; 2],
+    h: f64,
+    lattice: Lattice,
+) -> Result<Vec<[f64; 2]>> {
+    check_spacing(h)?;
+    if !(size[0] > 0.0 && size[1] > 0.0 && size[0].is_finite() && size[1].is_finite()) {
+        return Err(Error::invalid(format!(
+            "rectangle size {size:?} must be positive"
+        )));
+    }
+    match lattice {
+        Lattice::Square => {
+            let nx = ((size[0] / h).round() as usize).max(1);
+            let ny = ((size[1] / h).round() as usize).max(1);
+            let mut out = Vec::with_capacity((nx + 1) * (ny + 1));
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    out.push([
+                        origin[0] + size[0] * i as f64 / nx as f64,
+                        origin[1] + size[1] * j as f64 / ny as f64,
+                    ]);
+                }
+            }
+            Ok(out)
+        }
+        Lattice::Triangular => {
+            let [x0, y0] = origin;
+            let [x1, y1] = [x0 + size[0], y0 + size[1]];
+            polygon(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]], h, lattice)
+        }
+    }
+}
+
+/// Nodes of a simple polygon (vertices in order, either orientation):
+/// boundary nodes every `L/round(L/h)` along each edge (within a few percent
+/// of `h`, exactly `h` when the edge length is a multiple of `h`), and
+/// interior nodes on a lattice of spacing `h`, kept only at least `0.5·h`
+/// from the boundary.
+pub fn polygon(points: &[[f64; 2]], h: f64, lattice: Lattice) -> Result<Vec<[f64; 2]>> {
+    check_spacing(h)?;
+    if points.len() < 3 {
+        return Err(Error::invalid(format!(
+            "a polygon needs at least 3 vertices, got {}",
+            points.len()
+        )));
+    }
+    if let Some(p) = points
+        .iter()
+        .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(Error::invalid(format!(
+            "polygon vertex {p:?} is not finite"
+        )));
+    }
+    let n = points.len();
+    let mut out = Vec::new();
+    for k in 0..n {
+        let (a, b) = (points[k], points[(k + 1) % n]);
+        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        if len == 0.0 {
+            return Err(Error::invalid(format!(
+                "polygon vertices {k} and {} coincide",
+                (k + 1) % n
+            )));
+        }
+        let m = ((len / h).round() as usize).max(1);
+        for i in 0..m {
+            let t = i as f64 / m as f64;
+            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    }
+    let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in points {
+        xmin = xmin.min(p[0]);
+        xmax = xmax.max(p[0]);
+        ymin = ymin.min(p[1]);
+        ymax = ymax.max(p[1]);
+    }
+    let (dx, dy, shift) = match lattice {
+        Lattice::Square => (h, h, 0.0),
+        Lattice::Triangular => (h, h * 3f64.sqrt() / 2.0, 0.5 * h),
+    };
+    let margin = 0.5 * h;
+    let rows = ((ymax - ymin) / dy).floor() as usize;
+    for j in 0..=rows {
+        let y = ymin + j as f64 * dy;
+        let off = if j % 2 == 1 { shift } else { 0.0 };
+        let cols = ((xmax - xmin) / dx).floor() as usize + 1;
+        for i in 0..=cols {
+            let x = xmin + off + i as f64 * dx;
+            let p = [x, y];
+            if inside(points, p) && distance_to_boundary(points, p) >= margin {
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn check_spacing(h: f64) -> Result<()> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!(
+            "spacing must be a positive number of metres, got {h}"
+        )))
+    }
+}
+
+/// Point-in-polygon (even-odd rule).
+pub fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let n = poly.len();
+    let mut c = false;
+    for k in 0..n {
+        let (a, b) = (poly[k], poly[(k + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] < x {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
+/// Distance from `p` to the polygon's boundary, m.
+pub fn distance_to_boundary(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|k| segment_distance(poly[k], poly[(k + 1) % n], p))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn segment_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let l2 = d[0] * d[0] + d[1] * d[1];
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + t * d[0], a[1] + t * d[1]];
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+}
+
+/// Highest `y` of the polygon's boundary on the vertical line at `x`
+/// (`None` when the line misses the polygon).
+pub fn top_at(poly: &[[f64; 2]], x: f64) -> Option<f64> {
+    let n = poly.len();
+    let mut best: Option<f64> = None;
+    for k in 0..n {
+        let (a, b) = (poly[k], poly[(k + 1) % n]);
+        let (lo, hi) = (a[0].min(b[0]), a[0].max(b[0]));
+        if x < lo || x > hi {
+            continue;
+        }
+        let y = if hi == lo {
+            a[1].max(b[1])
+        } else {
+            a[1] + (x - a[0]) * (b[1] - a[1]) / (b[0] - a[0])
+        };
+        best = Some(best.map_or(y, |v: f64| v.max(y)));
+    }
+    best
+}
+
+/// The nodes of a gmsh `.msh` file (MSH 4.1, ASCII or binary, as read by
+/// mshio), `z` ignored. Every node of the file is used.
+pub fn gmsh(path: &Path) -> Result<Vec<[f64; 2]>> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let msh = mshio::parse_msh_bytes(bytes.as_slice()).map_err(|e| Error::Scenario {
+        path: path.to_path_buf(),
+        what: format!("not a readable gmsh file: {e}"),
+    })?;
+    let nodes = msh.data.nodes.ok_or_else(|| Error::Scenario {
+        path: path.to_path_buf(),
+        what: "the gmsh file has no $Nodes section".into(),
+    })?;
+    let mut out = Vec::new();
+    for block in &nodes.node_blocks {
+        for n in &block.nodes {
+            out.push([n.x, n.y]);
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Scenario {
+            path: path.to_path_buf(),
+            what: "the gmsh file has no nodes".into(),
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,354 @@
+//! Running a scenario: the time loop with outputs, progress bar, history,
+//! plots and summary.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{json, Map, Value};
+
+use super::history::{plot_history, History};
+use super::scenario::{Expression, ProbeSpec, Scenario};
+use super::vtk::VtkSeries;
+use crate::error::{Error, Result};
+use crate::solver::Model;
+
+/// A probe ready to evaluate.
+#[derive(Debug, Clone)]
+pub struct Probe {
+    /// Column name.
+    pub name: String,
+    nodes: Vec<usize>,
+    quantity: Quantity,
+    reduce: Reduce,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Quantity {
+    Node(fn(&Model, usize) -> f64),
+    KineticEnergy,
+    InternalWork,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Reduce {
+    Mean,
+    Min,
+    Max,
+    Sum,
+}
+
+/// Quantities a probe can read at a node, with their units.
+pub const NODE_QUANTITIES: [(&str, &str); 18] = [
+    ("x", "m"),
+    ("y", "m"),
+    ("ux", "m"),
+    ("uy", "m"),
+    ("vx", "m/s"),
+    ("vy", "m/s"),
+    ("speed", "m/s"),
+    ("ax", "m/s²"),
+    ("ay", "m/s²"),
+    ("sxx", "Pa"),
+    ("syy", "Pa"),
+    ("szz", "Pa"),
+    ("sxy", "Pa"),
+    ("exx", "-"),
+    ("eyy", "-"),
+    ("exy", "-"),
+    ("equivalent_plastic_strain", "-"),
+    ("mass", "kg/m"),
+];
+
+fn node_quantity(q: &str) -> Option<fn(&Model, usize) -> f64> {
+    let f: fn(&Model, usize) -> f64 = match q {
+        "x" => |m, j| m.positions()[j][0],
+        "y" => |m, j| m.positions()[j][1],
+        "ux" => |m, j| m.displacements()[j][0],
+        "uy" => |m, j| m.displacements()[j][1],
+        "vx" => |m, j| m.velocities()[j][0],
+        "vy" => |m, j| m.velocities()[j][1],
+        "speed" => |m, j| {
+            let v = m.velocities()[j];
+            (v[0] * v[0] + v[1] * v[1]).sqrt()
+        },
+        "ax" => |m, j| m.accelerations_now()[j][0],
+        "ay" => |m, j| m.accelerations_now()[j][1],
+        "sxx" => |m, j| m.stress(j)[0],
+        "syy" => |m, j| m.stress(j)[1],
+        "szz" => |m, j| m.stress(j)[2],
+        "sxy" => |m, j| m.stress(j)[3] / std::f64::consts::SQRT_2,
+        "exx" => |m, j| m.strain(j)[0],
+        "eyy" => |m, j| m.strain(j)[1],
+        "exy" => |m, j| m.strain(j)[3] / std::f64::consts::SQRT_2,
+        "equivalent_plastic_strain" => |m, j| {
+            m.internal_state(j, "EquivalentPlasticStrain")
+                .map_or(0.0, |v| v[0])
+        },
+        "mass" => |m, j| m.masses()[j],
+        _ => return None,
+    };
+    Some(f)
+}
+
+/// Unit of a history column (for plot labels).
+pub fn unit_of(q: &str) -> &'static str {
+    match q {
+        "kinetic_energy" | "internal_work" => "J/m",
+        _ => NODE_QUANTITIES
+            .iter()
+            .find(|(n, _)| *n == q)
+            .map_or("", |(_, u)| u),
+    }
+}
+
+impl Probe {
+    /// Builds a probe of a scenario.
+    pub fn new(s: &Scenario, spec: &ProbeSpec, x: &[[f64; 2]]) -> Result<Probe> {
+        let bad = |what: String| Error::Scenario {
+            path: s.path.clone(),
+            what: format!("probes `{}`: {what}", spec.name),
+        };
+        let quantity = match spec.quantity.as_str() {
+            "kinetic_energy" => Quantity::KineticEnergy,
+            "internal_work" => Quantity::InternalWork,
+            q => Quantity::Node(node_quantity(q).ok_or_else(|| {
+                bad(format!(
+                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, {}",
+                    NODE_QUANTITIES.map(|q| q.0).join(", ")
+                ))
+            })?),
+        };
+        let reduce = match spec.reduce.as_str() {
+            "mean" => Reduce::Mean,
+            "min" => Reduce::Min,
+            "max" => Reduce::Max,
+            "sum" => Reduce::Sum,
+            r => {
+                return Err(bad(format!(
+                    "unknown reduce `{r}`; use mean, min, max or sum"
+                )))
+            }
+        };
+        let nodes = s.node_set(spec.nodes.as_deref().unwrap_or("all"), x)?;
+        Ok(Probe {
+            name: spec.name.clone(),
+            nodes,
+            quantity,
+            reduce,
+        })
+    }
+
+    /// The probe's value now.
+    pub fn value(&self, m: &Model) -> f64 {
+        match self.quantity {
+            Quantity::KineticEnergy => m.kinetic_energy(),
+            Quantity::InternalWork => m.internal_work(),
+            Quantity::Node(f) => {
+                let it = self.nodes.iter().map(|&j| f(m, j));
+                match self.reduce {
+                    Reduce::Mean => it.sum::<f64>() / self.nodes.len() as f64,
+                    Reduce::Sum => it.sum(),
+                    Reduce::Min => it.fold(f64::INFINITY, f64::min),
+                    Reduce::Max => it.fold(f64::NEG_INFINITY, f64::max),
+                }
+            }
+        }
+    }
+}
+
+/// Options of [`run_scenario`].
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Show the progress bar.
+    pub progress: bool,
+    /// Override of the end time, s.
+    pub end_time: Option<f64>,
+    /// Skip VTK output.
+    pub no_vtk: bool,
+    /// Skip PNG plots.
+    pub no_plots: bool,
+}
+
+/// What a run produced.
+#[derive(Debug)]
+pub struct RunResult {
+    /// The model at the end.
+    pub model: Model,
+    /// The history.
+    pub history: History,
+    /// The summary written to `summary.json`.
+    pub summary: Value,
+    /// Output directory.
+    pub out_dir: PathBuf,
+}
+
+/// Runs a scenario into `out_dir`: `result.pvd` + `.vtu` files,
+/// `history.csv`, PNG plots and `summary.json`.
+pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<RunResult> {
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    let mut model = s.build()?;
+    let x0 = model.positions().to_vec();
+    let probes: Vec<Probe> = s
+        .probes
+        .iter()
+        .map(|p| Probe::new(s, p, &x0))
+        .collect::<Result<_>>()?;
+    let refs: Vec<(usize, Expression)> = s
+        .reference
+        .iter()
+        .map(|(name, e)| {
+            let k = probes
+                .iter()
+                .position(|p| &p.name == name)
+                .expect("checked at load");
+            Ok((k, Expression::parse(e)?))
+        })
+        .collect::<Result<_>>()?;
+    let mut columns: Vec<String> = probes.iter().map(|p| p.name.clone()).collect();
+    for (k, _) in &refs {
+        columns.push(format!("{}_ref", probes[*k].name));
+    }
+    let mut history = History::new(columns);
+    let mut vtk = VtkSeries::new(out_dir);
+    let end = opts.end_time.unwrap_or(s.time.end);
+    let interval = s.time.output_interval;
+    let n_out = (end / interval).round().max(1.0) as usize;
+
+    let record = |m: &Model, h: &mut History| -> Result<()> {
+        let mut row: Vec<f64> = probes.iter().map(|p| p.value(m)).collect();
+        for (_, e) in &refs {
+            row.push(e.eval(&[("t", m.time())])?);
+        }
+        h.push(m.time(), &row);
+        Ok(())
+    };
+    record(&model, &mut history)?;
+    if !opts.no_vtk {
+        vtk.write(&model)?;
+    }
+    let bar = if opts.progress {
+        let b = ProgressBar::new((end * 1000.0).round() as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} t = {msg} ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let wall = Instant::now();
+    for k in 1..=n_out {
+        let t_next = (k as f64 * interval).min(end);
+        while model.time() < t_next * (1.0 - 1e-12) {
+            model.step_capped(t_next - model.time())?;
+            if model.steps() % 20 == 0 {
+                let el = wall.elapsed().as_secs_f64().max(1e-9);
+                bar.set_position((model.time() * 1000.0) as u64);
+                bar.set_message(format!(
+                    "{:.4} s / {end} s, dt = {:.3e} s, {:.0} steps/s",
+                    model.time(),
+                    model.dt(),
+                    model.steps() as f64 / el
+                ));
+            }
+        }
+        record(&model, &mut history)?;
+        if !opts.no_vtk {
+            vtk.write(&model)?;
+        }
+    }
+    bar.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    history.write_csv(&out_dir.join("history.csv"))?;
+    let mut plots = Vec::new();
+    let mut plot_note = Value::Null;
+    if !opts.no_plots {
+        match plot_history(&history, out_dir, &|c: &str| {
+            let q = s
+                .probes
+                .iter()
+                .find(|p| p.name == c)
+                .map_or("", |p| p.quantity.as_str());
+            let u = unit_of(q);
+            if u.is_empty() {
+                String::new()
+            } else {
+                format!("({u})")
+            }
+        }) {
+            Ok(p) => plots = p,
+            Err(e) => plot_note = Value::String(format!("plots skipped: {e}")),
+        }
+    }
+
+    // Summary.
+    let mut figures = Map::new();
+    for (k, e) in &refs {
+        let name = &probes[*k].name;
+        let series = history.series(name).unwrap_or_default();
+        let mut max_err: f64 = 0.0;
+        let mut amp: f64 = 0.0;
+        for &(t, v) in &series {
+            let r = e.eval(&[("t", t)])?;
+            max_err = max_err.max((v - r).abs());
+            amp = amp.max(r.abs());
+        }
+        figures.insert(format!("{name}_max_abs_error"), json!(max_err));
+        figures.insert(format!("{name}_reference_amplitude"), json!(amp));
+    }
+    for p in &probes {
+        let series = history.series(&p.name).unwrap_or_default();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(_, v) in &series {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        figures.insert(
+            p.name.clone(),
+            json!({"final": series.last().map(|s| s.1), "min": lo, "max": hi}),
+        );
+    }
+    let (c, src) = model.wave_speed();
+    let phases: Map<String, Value> = model
+        .phase_times()
+        .as_list()
+        .iter()
+        .map(|(n, t)| (n.to_string(), json!(t)))
+        .collect();
+    let total_mass: f64 = model.masses().iter().sum();
+    let summary = json!({
+        "scenario": s.path.display().to_string(),
+        "title": s.title,
+        "nodes": model.n_nodes(),
+        "steps": model.steps(),
+        "final_time": model.time(),
+        "wall_seconds": wall_s,
+        "dt_initial": model.dt0(),
+        "dt_final": model.dt(),
+        "wave_speed": c,
+        "wave_speed_source": format!("{src:?}"),
+        "total_mass": total_mass,
+        "kinetic_energy": model.kinetic_energy(),
+        "internal_work": model.internal_work(),
+        "phase_seconds": phases,
+        "outputs": vtk.len(),
+        "plots": plots.iter().map(|p| p.file_name().map(|f| f.to_string_lossy().to_string())).collect::<Vec<_>>(),
+        "plot_note": plot_note,
+        "figures": figures,
+    });
+    let spath = out_dir.join("summary.json");
+    std::fs::write(
+        &spath,
+        serde_json::to_string_pretty(&summary).expect("json"),
+    )
+    .map_err(|e| Error::io(&spath, e))?;
+    Ok(RunResult {
+        model,
+        history,
+        summary,
+        out_dir: out_dir.to_path_buf(),
+    })
+}

@@ -1,0 +1,691 @@
+//! Scenario files (TOML): what a `nspfem run` simulates.
+//!
+//! Every table rejects unknown keys, so a misspelt key is an error naming
+//! it. See `examples/*.toml` for complete files; the keys are:
+//!
+//! ```toml
+//! title = "..."
+//! gravity = [0.0, -10.0]        # m/s²
+//! [mesh]      spacing = 0.2 (m), alpha = 1.5
+//! [[geometry]] type = "rectangle" origin = [x, y] size = [lx, ly] (lattice = "square"|"triangular")
+//!              type = "polygon" points = [[x, y], ...] (lattice)
+//!              type = "gmsh" file = "nodes.msh"
+//! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor
+//! [node_sets] name = { x = .., y = .., x_min = .., x_max = .., y_min = .., y_max = .. }  or a list of such boxes (union)
+//! [[materials]] name, behaviour, density (kg/m³), nodes = "set" (default all), wave_speed (m/s, optional)
+//!               [materials.properties] Name = value   [materials.internal_state] Name = [..]
+//!               [materials.external_state] Temperature = 293.15
+//! [[velocity]] nodes = "set", vx = .., vy = ..       # prescribed, m/s
+//! [[force]]    nodes = "set", fx = .., fy = ..       # per node, N/m
+//! [initial]   velocity = { vx = "expr(x, y)", vy = "..." }
+//!             stress = { type = "geostatic", k0 = 0.6, surface = [[x, y], ...] }
+//! [[probes]]  name, nodes = "set", quantity = "ux"|..., reduce = "mean"|"min"|"max"|"sum"
+//! [reference] probe_name = "expr(t)"   # analytic reference, plotted and compared
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::Deserialize;
+
+use super::nodes::{self, Lattice};
+use crate::error::{Error, Result};
+use crate::material::builtin::builtin;
+use crate::material::{Behaviour, PropertyValue};
+use crate::solver::{Model, SolverOptions};
+
+/// A parsed scenario file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Title, for outputs.
+    #[serde(default)]
+    pub title: String,
+    /// Gravity, m/s².
+    #[serde(default)]
+    pub gravity: [f64; 2],
+    /// Mesh settings.
+    pub mesh: MeshSpec,
+    /// Where the nodes come from (their union).
+    pub geometry: Vec<Geometry>,
+    /// Time settings.
+    pub time: TimeSpec,
+    /// Named node sets.
+    #[serde(default)]
+    pub node_sets: BTreeMap<String, NodeSetSpec>,
+    /// Materials.
+    pub materials: Vec<MaterialSpec>,
+    /// Prescribed velocities.
+    #[serde(default)]
+    pub velocity: Vec<VelocitySpec>,
+    /// External nodal forces.
+    #[serde(default)]
+    pub force: Vec<ForceSpec>,
+    /// Initial conditions.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// History probes.
+    #[serde(default)]
+    pub probes: Vec<ProbeSpec>,
+    /// Analytic references of probes, as expressions of `t`.
+    #[serde(default)]
+    pub reference: BTreeMap<String, String>,
+    /// Directory of the scenario file (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// Path of the scenario file.
+    #[serde(skip)]
+    pub path: PathBuf,
+}
+
+/// `[mesh]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Node spacing `h`, m.
+    pub spacing: f64,
+    /// Alpha-shape parameter.
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+}
+
+fn default_alpha() -> f64 {
+    crate::mesh::DEFAULT_ALPHA
+}
+
+/// One `[[geometry]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Geometry {
+    /// A rectangle.
+    Rectangle {
+        /// Lower-left corner, m.
+        origin: [f64; 2],
+        /// Width and height, m.
+        size: [f64; 2],
+        /// Interior lattice (default square).
+        #[serde(default)]
+        lattice: Option<Lattice>,
+    },
+    /// A simple polygon.
+    Polygon {
+        /// Vertices, m.
+        points: Vec<[f64; 2]>,
+        /// Interior lattice (default triangular).
+        #[serde(default)]
+        lattice: Option<Lattice>,
+    },
+    /// The nodes of a gmsh MSH 4.1 file (relative to the scenario file).
+    Gmsh {
+        /// The file.
+        file: String,
+    },
+}
+
+/// `[time]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// End time, s.
+    pub end: f64,
+    /// Interval between outputs (VTK, history), s.
+    pub output_interval: f64,
+    /// Courant factor.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Upper bound of the time step, s.
+    #[serde(default)]
+    pub dt_max: Option<f64>,
+    /// Retries of a failed step.
+    #[serde(default)]
+    pub max_retries: Option<u32>,
+    /// Time-step factor of a retry.
+    #[serde(default)]
+    pub retry_factor: Option<f64>,
+}
+
+fn default_cfl() -> f64 {
+    crate::solver::DEFAULT_CFL
+}
+
+/// A box selecting nodes (bounds inclusive, with a tolerance of `1e-6·h`);
+/// `x`/`y` select a line.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeBox {
+    /// Exactly this x, m.
+    pub x: Option<f64>,
+    /// Exactly this y, m.
+    pub y: Option<f64>,
+    /// Lower x bound, m.
+    pub x_min: Option<f64>,
+    /// Upper x bound, m.
+    pub x_max: Option<f64>,
+    /// Lower y bound, m.
+    pub y_min: Option<f64>,
+    /// Upper y bound, m.
+    pub y_max: Option<f64>,
+}
+
+/// A node set: one box or the union of several.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum NodeSetSpec {
+    /// One box.
+    One(NodeBox),
+    /// A union of boxes.
+    Union(Vec<NodeBox>),
+}
+
+/// One `[[materials]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Name.
+    pub name: String,
+    /// Built-in behaviour name (or the behaviour's name in `library`).
+    pub behaviour: String,
+    /// MFront library (generic interface); relative paths resolve against
+    /// the scenario file and `${VAR}` expands environment variables.
+    #[serde(default)]
+    pub library: Option<String>,
+    /// Modelling hypothesis of an MFront behaviour.
+    #[serde(default)]
+    pub hypothesis: Option<String>,
+    /// Mass density, kg/m³.
+    pub density: f64,
+    /// Node set (default: all nodes).
+    #[serde(default)]
+    pub nodes: Option<String>,
+    /// Material properties by name.
+    #[serde(default)]
+    pub properties: BTreeMap<String, f64>,
+    /// Behaviour parameters by name (MFront).
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// Initial internal state variables by name.
+    #[serde(default)]
+    pub internal_state: BTreeMap<String, Vec<f64>>,
+    /// External state variables by name (Temperature in K).
+    #[serde(default)]
+    pub external_state: BTreeMap<String, f64>,
+    /// Wave speed for the time step, m/s (default: from the behaviour).
+    #[serde(default)]
+    pub wave_speed: Option<f64>,
+}
+
+/// One `[[velocity]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocitySpec {
+    /// Node set.
+    pub nodes: String,
+    /// Prescribed x velocity, m/s.
+    #[serde(default)]
+    pub vx: Option<f64>,
+    /// Prescribed y velocity, m/s.
+    #[serde(default)]
+    pub vy: Option<f64>,
+}
+
+/// One `[[force]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceSpec {
+    /// Node set.
+    pub nodes: String,
+    /// Force on each node, N/m.
+    #[serde(default)]
+    pub fx: f64,
+    /// Force on each node, N/m.
+    #[serde(default)]
+    pub fy: f64,
+}
+
+/// `[initial]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Initial velocity field, expressions of `x` and `y` (m/s).
+    #[serde(default)]
+    pub velocity: Option<VelocityField>,
+    /// Initial stress field.
+    #[serde(default)]
+    pub stress: Option<StressSpec>,
+}
+
+/// Expressions of the initial velocity.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityField {
+    /// `vx(x, y)`, m/s.
+    #[serde(default)]
+    pub vx: Option<String>,
+    /// `vy(x, y)`, m/s.
+    #[serde(default)]
+    pub vy: Option<String>,
+}
+
+/// Initial stress.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum StressSpec {
+    /// `σv = −ρ g D`, `σh = σzz = K0 σv`, `D` below the free surface.
+    Geostatic {
+        /// Coefficient of earth pressure at rest.
+        k0: f64,
+        /// Free-surface polyline (default: the top of the geometry's polygon
+        /// or rectangle).
+        #[serde(default)]
+        surface: Option<Vec<[f64; 2]>>,
+    },
+}
+
+/// One `[[probes]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in `history.csv`.
+    pub name: String,
+    /// Node set (default all).
+    #[serde(default)]
+    pub nodes: Option<String>,
+    /// Quantity: `x`, `y`, `ux`, `uy`, `vx`, `vy`, `speed`, `ax`, `ay`,
+    /// `sxx`, `syy`, `szz`, `sxy` (Pa), `exx`, `eyy`, `exy`,
+    /// `equivalent_plastic_strain`, `kinetic_energy` (J/m), `internal_work`
+    /// (J/m), `mass` (kg/m).
+    pub quantity: String,
+    /// Reduction over the nodes: `mean` (mass-weighted for positions,
+    /// displacements and velocities is NOT applied: arithmetic mean), `min`,
+    /// `max`, `sum`.
+    #[serde(default = "default_reduce")]
+    pub reduce: String,
+}
+
+fn default_reduce() -> String {
+    "mean".into()
+}
+
+/// Expands `${VAR}` in `s`; an unset variable is an error naming it.
+pub fn expand_env(s: &str) -> Result<String> {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(i) = rest.find("${") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 2..];
+        let j = after
+            .find('}')
+            .ok_or_else(|| Error::invalid(format!("unterminated `${{` in `{s}`")))?;
+        let var = &after[..j];
+        let val = std::env::var(var).map_err(|_| {
+            Error::invalid(format!(
+                "environment variable `{var}` (used in `{s}`) is not set"
+            ))
+        })?;
+        out.push_str(&val);
+        rest = &after[j + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+/// An expression of named variables, evaluated with `pi`, `sin`, `cos`,
+/// `tan`, `exp`, `sqrt`, `abs` available.
+#[derive(Debug, Clone)]
+pub struct Expression {
+    source: String,
+    tree: evalexpr::Node,
+}
+
+impl Expression {
+    /// Parses `source`.
+    pub fn parse(source: &str) -> Result<Expression> {
+        let tree = evalexpr::build_operator_tree(source)
+            .map_err(|e| Error::invalid(format!("expression `{source}`: {e}")))?;
+        Ok(Expression {
+            source: source.to_string(),
+            tree,
+        })
+    }
+
+    /// Evaluates with the variables `vars`.
+    pub fn eval(&self, vars: &[(&str, f64)]) -> Result<f64> {
+        use evalexpr::{
+            ContextWithMutableFunctions, ContextWithMutableVariables, Function, HashMapContext,
+            Value,
+        };
+        let mut ctx = HashMapContext::new();
+        let bad = |e: evalexpr::EvalexprError| {
+            Error::invalid(format!("expression `{}`: {e}", self.source))
+        };
+        ctx.set_value("pi".into(), Value::Float(std::f64::consts::PI))
+            .map_err(bad)?;
+        for (n, v) in vars {
+            ctx.set_value((*n).into(), Value::Float(*v)).map_err(bad)?;
+        }
+        let funcs: [(&str, fn(f64) -> f64); 6] = [
+            ("sin", f64::sin),
+            ("cos", f64::cos),
+            ("tan", f64::tan),
+            ("exp", f64::exp),
+            ("sqrt", f64::sqrt),
+            ("abs", f64::abs),
+        ];
+        for (name, f) in funcs {
+            ctx.set_function(
+                name.into(),
+                Function::new(move |a| Ok(Value::Float(f(a.as_number()?)))),
+            )
+            .map_err(bad)?;
+        }
+        let v = self.tree.eval_number_with_context(&ctx).map_err(bad)?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(Error::invalid(format!(
+                "expression `{}` gives {v} at {vars:?}",
+                self.source
+            )))
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let mut s: Scenario = toml::from_str(&text).map_err(|e| Error::Scenario {
+            path: path.to_path_buf(),
+            what: e.to_string(),
+        })?;
+        s.path = path.to_path_buf();
+        s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        s.check()?;
+        Ok(s)
+    }
+
+    fn err(&self, what: impl Into<String>) -> Error {
+        Error::Scenario {
+            path: self.path.clone(),
+            what: what.into(),
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        if !(self.mesh.spacing.is_finite() && self.mesh.spacing > 0.0) {
+            return Err(self.err(format!(
+                "mesh.spacing = {} must be a positive length in m",
+                self.mesh.spacing
+            )));
+        }
+        if !(self.mesh.alpha.is_finite() && self.mesh.alpha > 0.0) {
+            return Err(self.err(format!("mesh.alpha = {} must be positive", self.mesh.alpha)));
+        }
+        if !(self.time.end.is_finite() && self.time.end > 0.0) {
+            return Err(self.err(format!(
+                "time.end = {} must be a positive time in s",
+                self.time.end
+            )));
+        }
+        if !(self.time.output_interval.is_finite() && self.time.output_interval > 0.0) {
+            return Err(self.err(format!(
+                "time.output_interval = {} must be a positive time in s",
+                self.time.output_interval
+            )));
+        }
+        if self.geometry.is_empty() {
+            return Err(self.err("no [[geometry]] entry: the scenario has no nodes"));
+        }
+        if self.materials.is_empty() {
+            return Err(self.err("no [[materials]] entry"));
+        }
+        for name in self.reference.keys() {
+            if !self.probes.iter().any(|p| &p.name == name) {
+                return Err(self.err(format!("reference.{name} names no probe")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The nodes of the geometry entries.
+    pub fn nodes(&self) -> Result<Vec<[f64; 2]>> {
+        let h = self.mesh.spacing;
+        let mut all = Vec::new();
+        for (k, g) in self.geometry.iter().enumerate() {
+            let pts = match g {
+                Geometry::Rectangle {
+                    origin,
+                    size,
+                    lattice,
+                } => nodes::rectangle(*origin, *size, h, lattice.unwrap_or(Lattice::Square)),
+                Geometry::Polygon { points, lattice } => {
+                    nodes::polygon(points, h, lattice.unwrap_or(Lattice::Triangular))
+                }
+                Geometry::Gmsh { file } => nodes::gmsh(&self.resolve(file)?),
+            }
+            .map_err(|e| self.err(format!("geometry[{k}]: {e}")))?;
+            all.extend(pts);
+        }
+        Ok(all)
+    }
+
+    /// Resolves a file path of the scenario (env vars, relative to the file).
+    pub fn resolve(&self, file: &str) -> Result<PathBuf> {
+        let p = PathBuf::from(expand_env(file).map_err(|e| self.err(e.to_string()))?);
+        Ok(if p.is_absolute() {
+            p
+        } else {
+            self.base_dir.join(p)
+        })
+    }
+
+    /// The top surface `y(x)` of the geometry (first polygon or rectangle).
+    fn surface(&self) -> Option<Vec<[f64; 2]>> {
+        self.geometry.iter().find_map(|g| match g {
+            Geometry::Rectangle { origin, size, .. } => Some(vec![
+                [origin[0], origin[1]],
+                [origin[0] + size[0], origin[1]],
+                [origin[0] + size[0], origin[1] + size[1]],
+                [origin[0], origin[1] + size[1]],
+            ]),
+            Geometry::Polygon { points, .. } => Some(points.clone()),
+            Geometry::Gmsh { .. } => None,
+        })
+    }
+
+    /// Indices of the nodes of set `name` (`all` is every node).
+    pub fn node_set(&self, name: &str, x: &[[f64; 2]]) -> Result<Vec<usize>> {
+        if name == "all" {
+            return Ok((0..x.len()).collect());
+        }
+        let spec = self.node_sets.get(name).ok_or_else(|| {
+            self.err(format!(
+                "node set `{name}` is not defined; defined sets: all, {}",
+                self.node_sets
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        let boxes: Vec<&NodeBox> = match spec {
+            NodeSetSpec::One(b) => vec![b],
+            NodeSetSpec::Union(v) => v.iter().collect(),
+        };
+        let tol = 1e-6 * self.mesh.spacing;
+        let within = |b: &NodeBox, p: &[f64; 2]| {
+            b.x.is_none_or(|v| (p[0] - v).abs() <= tol)
+                && b.y.is_none_or(|v| (p[1] - v).abs() <= tol)
+                && b.x_min.is_none_or(|v| p[0] >= v - tol)
+                && b.x_max.is_none_or(|v| p[0] <= v + tol)
+                && b.y_min.is_none_or(|v| p[1] >= v - tol)
+                && b.y_max.is_none_or(|v| p[1] <= v + tol)
+        };
+        let set: Vec<usize> = (0..x.len())
+            .filter(|&j| boxes.iter().any(|b| within(b, &x[j])))
+            .collect();
+        if set.is_empty() {
+            return Err(self.err(format!("node set `{name}` selects no node")));
+        }
+        Ok(set)
+    }
+
+    /// Loads the behaviour of a material.
+    fn behaviour(&self, m: &MaterialSpec) -> Result<Arc<dyn Behaviour>> {
+        match &m.library {
+            None => {
+                if m.hypothesis.is_some() {
+                    return Err(self.err(format!(
+                        "materials `{}`: `hypothesis` is only for MFront behaviours (with `library`)",
+                        m.name
+                    )));
+                }
+                builtin(&m.behaviour).map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))
+            }
+            Some(lib) => {
+                let path = self.resolve(lib)?;
+                let hyp = m.hypothesis.as_deref().unwrap_or("PlaneStrain");
+                load_library_behaviour(&path, &m.behaviour, hyp)
+                    .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))
+            }
+        }
+    }
+
+    /// Builds the model: nodes, materials, boundary conditions, initial state.
+    pub fn build(&self) -> Result<Model> {
+        let x = self.nodes()?;
+        let mut model = Model::new(x, self.mesh.spacing, Some(self.mesh.alpha))?;
+        let x = model.positions().to_vec();
+        model.set_gravity(self.gravity)?;
+        let mut opts = SolverOptions {
+            cfl: self.time.cfl,
+            dt_max: self.time.dt_max,
+            ..SolverOptions::default()
+        };
+        if let Some(r) = self.time.max_retries {
+            opts.max_retries = r;
+        }
+        if let Some(f) = self.time.retry_factor {
+            opts.retry_factor = f;
+        }
+        model
+            .set_options(opts)
+            .map_err(|e| self.err(format!("[time]: {e}")))?;
+        for m in &self.materials {
+            let b = self.behaviour(m)?;
+            for (p, v) in &m.parameters {
+                b.set_parameter(p, *v)
+                    .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))?;
+            }
+            let nodes = self.node_set(m.nodes.as_deref().unwrap_or("all"), &x)?;
+            let props: Vec<(String, PropertyValue)> = m
+                .properties
+                .iter()
+                .map(|(k, v)| (k.clone(), PropertyValue::Uniform(*v)))
+                .collect();
+            let gi = model
+                .add_material(&m.name, b, m.density, &nodes, &props)
+                .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))?;
+            let g = model.material_mut(gi)?;
+            for (name, v) in &m.internal_state {
+                g.set_internal_state(name, v)
+                    .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))?;
+            }
+            for (name, v) in &m.external_state {
+                g.set_external_state(name, &[*v])
+                    .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))?;
+            }
+            if let Some(c) = m.wave_speed {
+                g.set_wave_speed(c)?;
+            }
+        }
+        for (k, f) in self.force.iter().enumerate() {
+            for j in self.node_set(&f.nodes, &x)? {
+                model
+                    .set_external_force(j, [f.fx, f.fy])
+                    .map_err(|e| self.err(format!("force[{k}]: {e}")))?;
+            }
+        }
+        if let Some(vf) = &self.initial.velocity {
+            let ex = vf.vx.as_deref().map(Expression::parse).transpose()?;
+            let ey = vf.vy.as_deref().map(Expression::parse).transpose()?;
+            for (j, p) in x.iter().enumerate() {
+                let vars = [("x", p[0]), ("y", p[1])];
+                let vx = ex
+                    .as_ref()
+                    .map(|e| e.eval(&vars))
+                    .transpose()?
+                    .unwrap_or(0.0);
+                let vy = ey
+                    .as_ref()
+                    .map(|e| e.eval(&vars))
+                    .transpose()?
+                    .unwrap_or(0.0);
+                model.set_velocity(j, [vx, vy])?;
+            }
+        }
+        for (k, v) in self.velocity.iter().enumerate() {
+            for j in self.node_set(&v.nodes, &x)? {
+                if let Some(vx) = v.vx {
+                    model
+                        .prescribe_velocity(j, 0, vx)
+                        .map_err(|e| self.err(format!("velocity[{k}]: {e}")))?;
+                }
+                if let Some(vy) = v.vy {
+                    model
+                        .prescribe_velocity(j, 1, vy)
+                        .map_err(|e| self.err(format!("velocity[{k}]: {e}")))?;
+                }
+            }
+        }
+        if let Some(StressSpec::Geostatic { k0, surface }) = &self.initial.stress {
+            let poly = surface.clone().or_else(|| self.surface()).ok_or_else(|| {
+                self.err("initial.stress: give `surface` (the geometry has no polygon)")
+            })?;
+            let closed = surface.is_none();
+            let top = move |xq: f64| -> f64 {
+                if closed {
+                    nodes::top_at(&poly, xq).unwrap_or(f64::NEG_INFINITY)
+                } else {
+                    polyline_at(&poly, xq)
+                }
+            };
+            model
+                .set_geostatic_stress(*k0, top)
+                .map_err(|e| self.err(format!("initial.stress: {e}")))?;
+        }
+        model.prepare()?;
+        Ok(model)
+    }
+}
+
+/// `y` of an open polyline at `x` (constant beyond its ends).
+fn polyline_at(p: &[[f64; 2]], x: f64) -> f64 {
+    if p.is_empty() {
+        return f64::NEG_INFINITY;
+    }
+    if x <= p[0][0] {
+        return p[0][1];
+    }
+    for w in p.windows(2) {
+        if x <= w[1][0] {
+            let t = if w[1][0] > w[0][0] {
+                (x - w[0][0]) / (w[1][0] - w[0][0])
+            } else {
+                1.0
+            };
+            return w[0][1] + t * (w[1][1] - w[0][1]);
+        }
+    }
+    p[p.len() - 1][1]
+}
+
+/// Loads an MFront behaviour from a generic-interface library.
+fn load_library_behaviour(path: &Path, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>> {
+    let _ = (name, hypothesis);
+    Err(Error::Library {
+        path: path.to_path_buf(),
+        what: "MFront libraries are not supported by this build yet".into(),
+    })
+}
