@@ -16,6 +16,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod ffi;
 pub mod io;
 pub mod material;
 pub mod mesh;

@@ -1,0 +1,77 @@
+//! The C host program `examples/c/vibration.c`, built against the cdylib,
+//! reproduces the Rust run of the bar vibration to 1e-12 and runs clean under
+//! valgrind memcheck.
+
+mod ffi_common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use ffi_common::*;
+
+fn build_c_vibration(dir: &str) -> PathBuf {
+    let dir = scratch(dir);
+    let exe = dir.join("vibration");
+    let lib = lib_dir();
+    run(Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-g"])
+        .arg(root().join("examples/c/vibration.c"))
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg("-L")
+        .arg(&lib)
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .args(["-lnspfem", "-lm", "-o"])
+        .arg(&exe));
+    exe
+}
+
+#[test]
+fn c_vibration_matches_rust_api() {
+    let exe = build_c_vibration("ffi_c_vibration");
+    let o = run(&mut Command::new(&exe));
+    let c = parse_history(&o.stdout);
+    let r = rust_elastic_history(4.0);
+    let d = max_diff(&c, &r);
+    println!("C vs Rust: {} rows, max |diff| = {d:e}", c.len());
+    assert!(d <= 1e-12, "C and Rust differ by {d}");
+    // The tip really moves: first mode, period 4L/c = 4 s, amplitude ~ 0.1·4/(2π).
+    let umax = c.iter().map(|r| r[1].abs()).fold(0.0, f64::max);
+    assert!(umax > 0.05, "tip displacement {umax} too small");
+}
+
+#[test]
+fn c_vibration_is_clean_under_valgrind() {
+    if Command::new("valgrind").arg("--version").output().is_err() {
+        panic!("valgrind is not installed (.ci/run installs it)");
+    }
+    let exe = build_c_vibration("ffi_c_vibration_valgrind");
+    let o = Command::new("valgrind")
+        .args([
+            "--error-exitcode=1",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite,indirect,possible",
+            "--quiet",
+        ])
+        .arg(format!(
+            "--suppressions={}",
+            root().join("examples/c/valgrind.supp").display()
+        ))
+        .arg(&exe)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success(),
+        "valgrind reports errors ({}):\n{stderr}",
+        o.status
+    );
+    let c = parse_history(&o.stdout);
+    let r = rust_elastic_history(4.0);
+    let d = max_diff(&c, &r);
+    println!(
+        "under valgrind: {} rows, max |diff| = {d:e}, no error",
+        c.len()
+    );
+    assert!(d <= 1e-12);
+}
