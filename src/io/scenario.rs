@@ -6,7 +6,7 @@
 //! ```toml
 //! title = "..."
 //! gravity = [0.0, -10.0]        # m/s²
-//! [mesh]      spacing = 0.2 (m), alpha = 1.5
+//! [mesh]      spacing = 0.2 (m), alpha = 1.5, flip_hysteresis = 0.02 (rad)
 //! [[geometry]] type = "rectangle" origin = [x, y] size = [lx, ly] (lattice = "square"|"triangular")
 //!              type = "polygon" points = [[x, y], ...] (lattice)
 //!              type = "gmsh" file = "nodes.msh"
@@ -88,6 +88,13 @@ pub struct MeshSpec {
     /// Alpha-shape parameter.
     #[serde(default = "default_alpha")]
     pub alpha: f64,
+    /// Diagonal hysteresis of the re-meshing, radians (0: plain Delaunay).
+    #[serde(default = "default_hysteresis")]
+    pub flip_hysteresis: f64,
+}
+
+fn default_hysteresis() -> f64 {
+    crate::mesh::DEFAULT_FLIP_HYSTERESIS
 }
 
 fn default_alpha() -> f64 {
@@ -561,6 +568,7 @@ impl Scenario {
         let mut opts = SolverOptions {
             cfl: self.time.cfl,
             dt_max: self.time.dt_max,
+            flip_hysteresis: self.mesh.flip_hysteresis,
             ..SolverOptions::default()
         };
         if let Some(r) = self.time.max_retries {

@@ -35,6 +35,10 @@ pub const DEFAULT_ALPHA: f64 = 1.5;
 /// Triangles with an area at or below this value (m²) are dropped.
 pub const MIN_TRIANGLE_AREA: f64 = 1e-10;
 
+/// Default tolerance (radians) of the diagonal hysteresis of
+/// [`Mesh::rebuild_from`]: 0.02 rad ≈ 1.1°.
+pub const DEFAULT_FLIP_HYSTERESIS: f64 = 0.02;
+
 /// Node count below which the per-node loops run sequentially.
 const PAR_MIN: usize = 2048;
 
@@ -73,6 +77,7 @@ pub struct Mesh {
     /// Smallest altitude of the kept triangles, m.
     h_min: f64,
     last_triangulation: std::time::Duration,
+    flips: usize,
 }
 
 impl Mesh {
@@ -90,6 +95,20 @@ impl Mesh {
     /// solver rebuilds into a second mesh so that a failure loses nothing) when
     /// a coordinate is not finite or no triangle is kept.
     pub fn rebuild(&mut self, x: &[[f64; 2]], spacing: f64, alpha: f64) -> Result<()> {
+        self.rebuild_from(x, spacing, alpha, None)
+    }
+
+    /// [`Mesh::rebuild`] that keeps the diagonal of `previous` in the
+    /// near-cocircular quadrilaterals (within `tolerance` radians, see
+    /// [`DEFAULT_FLIP_HYSTERESIS`]), so that the mesh of a regular lattice
+    /// does not switch diagonals from one step to the next.
+    pub fn rebuild_from(
+        &mut self,
+        x: &[[f64; 2]],
+        spacing: f64,
+        alpha: f64,
+        previous: Option<(&Mesh, f64)>,
+    ) -> Result<()> {
         if !(spacing.is_finite() && spacing > 0.0) {
             return Err(Error::invalid(format!(
                 "node spacing must be a positive number of metres, got {spacing}"
@@ -116,7 +135,21 @@ impl Mesh {
         self.spacing = spacing;
         self.alpha = alpha;
         let t0 = std::time::Instant::now();
-        triangulation::delaunay(x, &mut self.delaunay)?;
+        let had_edge = |a: u32, b: u32| -> bool {
+            let prev = previous.expect("only called with a previous mesh").0;
+            (a as usize) < prev.n_nodes
+                && prev
+                    .triangles_of(a as usize)
+                    .iter()
+                    .any(|&k| prev.triangles[k as usize].contains(&b))
+        };
+        let keep = match previous {
+            Some((prev, tol)) if tol > 0.0 && prev.n_nodes == x.len() => {
+                Some((tol, &had_edge as &dyn Fn(u32, u32) -> bool))
+            }
+            _ => None,
+        };
+        self.flips = triangulation::delaunay(x, &mut self.delaunay, keep)?;
         self.last_triangulation = t0.elapsed();
         self.alpha_filter(x);
         if self.triangles.is_empty() {
@@ -139,9 +172,10 @@ impl Mesh {
         x: &[[f64; 2]],
         spacing: f64,
         alpha: f64,
+        previous: Option<(&Mesh, f64)>,
     ) -> Result<(std::time::Duration, std::time::Duration)> {
         let t0 = std::time::Instant::now();
-        self.rebuild(x, spacing, alpha)?;
+        self.rebuild_from(x, spacing, alpha, previous)?;
         let total = t0.elapsed();
         Ok((
             self.last_triangulation,
@@ -360,6 +394,10 @@ impl Mesh {
     /// Nodal smoothing areas `Ã_j`, m² (0 for an isolated node).
     pub fn smoothing_areas(&self) -> &[f64] {
         &self.smoothing_area
+    }
+    /// Diagonals kept from the previous mesh at the last rebuild.
+    pub fn kept_diagonals(&self) -> usize {
+        self.flips
     }
     /// Smallest altitude over the kept triangles, m.
     pub fn h_min(&self) -> f64 {

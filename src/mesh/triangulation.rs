@@ -22,7 +22,18 @@ impl HasPosition for NodeVertex {
 ///
 /// spade merges coincident points: a node that coincides with another one is
 /// left out of every triangle (the solver treats it as isolated for this step).
-pub(crate) fn delaunay(x: &[[f64; 2]], out: &mut Vec<[u32; 3]>) -> Result<()> {
+///
+/// With `keep_edge = Some((tolerance, had_edge))`, an interior edge whose two
+/// triangles are cocircular to within `tolerance` (radians: the sum of the two
+/// angles opposite the edge is within `tolerance` of π) is flipped to the other
+/// diagonal when the previous mesh had that diagonal and not this one. On a
+/// regular lattice this stops the arbitrary choice between the two equally
+/// Delaunay diagonals from changing at every step.
+pub(crate) fn delaunay(
+    x: &[[f64; 2]],
+    out: &mut Vec<[u32; 3]>,
+    keep_edge: Option<(f64, &dyn Fn(u32, u32) -> bool)>,
+) -> Result<usize> {
     let vertices: Vec<NodeVertex> = x
         .iter()
         .enumerate()
@@ -35,11 +46,61 @@ pub(crate) fn delaunay(x: &[[f64; 2]], out: &mut Vec<[u32; 3]>) -> Result<()> {
         .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))?;
     out.clear();
     out.reserve(dt.num_inner_faces());
+    let mut slot = vec![u32::MAX; dt.num_all_faces()];
     for f in dt.inner_faces() {
         let v = f.vertices();
+        slot[f.fix().index()] = out.len() as u32;
         out.push([v[0].data().id, v[1].data().id, v[2].data().id]);
     }
-    Ok(())
+    let Some((tol, had_edge)) = keep_edge else {
+        return Ok(0);
+    };
+    let mut flipped = vec![false; out.len()];
+    let mut flips = 0;
+    for e in dt.undirected_edges() {
+        let d = e.as_directed();
+        let (f1, f2) = (d.face(), d.rev().face());
+        let (Some(f1), Some(f2)) = (f1.as_inner(), f2.as_inner()) else {
+            continue;
+        };
+        let (k1, k2) = (slot[f1.fix().index()] as usize, slot[f2.fix().index()] as usize);
+        if flipped[k1] || flipped[k2] {
+            continue;
+        }
+        let (a, b) = (d.from().data().id, d.to().data().id);
+        let (Some(c), Some(e2)) = (d.opposite_vertex(), d.rev().opposite_vertex()) else {
+            continue;
+        };
+        let (c, dd) = (c.data().id, e2.data().id);
+        let p = |i: u32| x[i as usize];
+        let margin = angle(p(c), p(a), p(b)) + angle(p(dd), p(a), p(b)) - std::f64::consts::PI;
+        if margin.abs() >= tol || !had_edge(c, dd) || had_edge(a, b) {
+            continue;
+        }
+        // Quad a → dd → b → c (counter-clockwise); diagonal c–dd.
+        let t1 = [a, dd, c];
+        let t2 = [dd, b, c];
+        if orient(p(t1[0]), p(t1[1]), p(t1[2])) <= 0.0 || orient(p(t2[0]), p(t2[1]), p(t2[2])) <= 0.0 {
+            continue;
+        }
+        out[k1] = t1;
+        out[k2] = t2;
+        flipped[k1] = true;
+        flipped[k2] = true;
+        flips += 1;
+    }
+    Ok(flips)
+}
+
+/// Angle at `o` between `o→a` and `o→b`, radians.
+fn angle(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let u = [a[0] - o[0], a[1] - o[1]];
+    let v = [b[0] - o[0], b[1] - o[1]];
+    (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1])
+}
+
+fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
 }
 
 /// Indices of nodes that coincide exactly with an earlier node, as

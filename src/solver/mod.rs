@@ -32,6 +32,9 @@ pub struct SolverOptions {
     pub max_retries: u32,
     /// Time-step factor for a retry when the behaviour proposes none below 1.
     pub retry_factor: f64,
+    /// Diagonal hysteresis of the re-meshing, radians (0: plain Delaunay at
+    /// every step); see [`Mesh::rebuild_from`].
+    pub flip_hysteresis: f64,
 }
 
 impl Default for SolverOptions {
@@ -41,6 +44,7 @@ impl Default for SolverOptions {
             dt_max: None,
             max_retries: 5,
             retry_factor: 0.5,
+            flip_hysteresis: crate::mesh::DEFAULT_FLIP_HYSTERESIS,
         }
     }
 }
@@ -418,6 +422,12 @@ impl Model {
                 o.retry_factor
             )));
         }
+        if !(o.flip_hysteresis.is_finite() && o.flip_hysteresis >= 0.0) {
+            return Err(Error::invalid(format!(
+                "flip_hysteresis must be a non-negative angle in radians, got {}",
+                o.flip_hysteresis
+            )));
+        }
         self.options = o;
         self.prepared = false;
         Ok(())
@@ -615,7 +625,12 @@ impl Model {
         // 4: new mesh, internal forces from the new stresses.
         let mt = self
             .mesh_next
-            .rebuild_timed(&self.scratch.x, self.spacing, self.alpha)
+            .rebuild_timed(
+                &self.scratch.x,
+                self.spacing,
+                self.alpha,
+                Some((&self.mesh, self.options.flip_hysteresis)),
+            )
             .map_err(StepFailure::Error)?;
         self.times.triangulation += mt.0;
         self.times.filter_b_tilde += mt.1;
