@@ -191,7 +191,8 @@ const char *nspfem_version(void);
  * hardening) and writes a new handle to `*out`.
  *
  * Reads `name` (NUL-terminated). On success `*out` owns a handle to be freed
- * with `nspfem_behaviour_free`; on failure `*out` is not written.
+ * with `nspfem_behaviour_free`; on failure (`NSPFEM_STATUS_UNKNOWN_NAME`,
+ * listing the built-in names) `*out` is not written.
  */
 enum nspfem_status nspfem_behaviour_builtin(const char *name, struct nspfem_behaviour **out);
 

@@ -15,6 +15,14 @@ pub struct nspfem_behaviour {
     pub(crate) inner: Arc<dyn Behaviour>,
 }
 
+impl nspfem_behaviour {
+    /// Wraps a Rust behaviour in a new handle, for Rust hosts of the C API
+    /// (and its tests); free it with [`nspfem_behaviour_free`].
+    pub fn into_raw(b: Arc<dyn Behaviour>) -> *mut nspfem_behaviour {
+        new_handle(b)
+    }
+}
+
 /// Which list of names of a behaviour an introspection call reads.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -80,7 +88,8 @@ fn new_handle(b: Arc<dyn Behaviour>) -> *mut nspfem_behaviour {
 /// hardening) and writes a new handle to `*out`.
 ///
 /// Reads `name` (NUL-terminated). On success `*out` owns a handle to be freed
-/// with `nspfem_behaviour_free`; on failure `*out` is not written.
+/// with `nspfem_behaviour_free`; on failure (`NSPFEM_STATUS_UNKNOWN_NAME`,
+/// listing the built-in names) `*out` is not written.
 #[no_mangle]
 pub extern "C" fn nspfem_behaviour_builtin(
     name: *const c_char,
@@ -89,7 +98,8 @@ pub extern "C" fn nspfem_behaviour_builtin(
     ffi_panic_boundary! { status {
         let name = try_str!(name, "name");
         let out = check_out!(out, "out");
-        let b = builtin::builtin(name)?;
+        let b = builtin::builtin(name)
+            .map_err(|e| Failure::new(nspfem_status::UnknownName, e.to_string()))?;
         write_out!(out, new_handle(b));
         Ok(())
     }}
