@@ -491,19 +491,17 @@ fn compare(exe: &Path, name: &str, x: &[[f64; 2]], h: f64, alpha: f64) -> Report
             let gr = mine
                 .get(i)
                 .unwrap_or_else(|| panic!("{name}: node {i} missing from the patch of {j}"));
-            for c in 0..2 {
-                assert!(gr[c].is_finite(), "{name}: non-finite B̃ entry ({j}, {i})");
-                let err = rel(gr[c], e.g[c], e.s[c]);
+            for (c, &g) in gr.iter().enumerate() {
+                let (want, scale) = (e.g[c], e.s[c]);
+                assert!(g.is_finite(), "{name}: non-finite B̃ entry ({j}, {i})");
+                let err = rel(g, want, scale);
                 rep.max_rel_grad = rep.max_rel_grad.max(err);
-                if e.g[c].abs() >= 1e-3 * e.s[c] {
-                    rep.max_rel_grad_plain = rep.max_rel_grad_plain.max(rel(gr[c], e.g[c], 0.0));
+                if want.abs() >= 1e-3 * scale {
+                    rep.max_rel_grad_plain = rep.max_rel_grad_plain.max(rel(g, want, 0.0));
                 }
                 assert!(
                     err <= REL_TOL,
-                    "{name}: B̃ entry ({j}, {i})[{c}] = {:e} (Rust) vs {:e} (CGAL), scale {:e}",
-                    gr[c],
-                    e.g[c],
-                    e.s[c]
+                    "{name}: B̃ entry ({j}, {i})[{c}] = {g:e} (Rust) vs {want:e} (CGAL), scale {scale:e}"
                 );
             }
             rep.entries += 1;
@@ -521,7 +519,25 @@ fn compare(exe: &Path, name: &str, x: &[[f64; 2]], h: f64, alpha: f64) -> Report
         mesh.h_min(),
         r.h_min
     );
-    eprintln!("{name}: {rep:?}");
+    eprintln!(
+        "{name}: {} nodes, {} Delaunay / {} kept ({} removed) triangles, {} boundary, \
+         {} isolated, {} B̃ entries; max rel. diff: triangle area {:.1e}, Ã {:.1e}, \
+         B̃ {:.1e} (plain {:.1e}), h_min {:.1e}; Rust {:.1} ms, CGAL {:.1} ms",
+        rep.n,
+        rep.delaunay,
+        rep.kept,
+        rep.removed,
+        rep.boundary,
+        rep.isolated,
+        rep.entries,
+        rep.max_rel_tri_area,
+        rep.max_rel_area,
+        rep.max_rel_grad,
+        rep.max_rel_grad_plain,
+        rep.rel_h_min,
+        rep.ms_rust,
+        rep.ms_cgal
+    );
     rep
 }
 
@@ -766,7 +782,8 @@ fn regular_grid_with_notch_and_hole_keeps_the_same_region_as_cgal() {
         return;
     };
     let (nx, ny) = (90, 60);
-    let cases: [(&str, Box<dyn Fn(usize, usize) -> bool>); 2] = [
+    type Keep = Box<dyn Fn(usize, usize) -> bool>;
+    let cases: [(&str, Keep); 2] = [
         ("grid_notch", Box::new(|i, j| !(i > 30 && i < 50 && j > 20))),
         (
             "grid_hole",
