@@ -76,6 +76,18 @@ pub fn polygon(points: &[[f64; 2]], h: f64, lattice: Lattice) -> Result<Vec<[f64
         )));
     }
     let n = points.len();
+    let area: f64 = 0.5
+        * (0..n)
+            .map(|k| {
+                let (a, b) = (points[k], points[(k + 1) % n]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum::<f64>();
+    if area.abs() <= 1e-12 * h * h {
+        return Err(Error::invalid(format!(
+            "the polygon {points:?} has zero area (collinear vertices)"
+        )));
+    }
     let mut out = Vec::new();
     for k in 0..n {
         let (a, b) = (points[k], points[(k + 1) % n]);

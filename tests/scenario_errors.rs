@@ -1,0 +1,160 @@
+//! Bad scenario input is reported before any simulation starts, with a
+//! message naming the key, value or node, and a non-zero exit status.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+const GOOD: &str = r#"
+[mesh]
+spacing = 0.5
+[[geometry]]
+type = "rectangle"
+origin = [0.0, 0.0]
+size = [2.0, 1.0]
+[time]
+end = 0.1
+output_interval = 0.05
+[[materials]]
+name = "block"
+behaviour = "elastic"
+density = 1000.0
+properties = { YoungModulus = 1e6, PoissonRatio = 0.3 }
+"#;
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join("nspfem-test-scenarios");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs the CLI on `text`; returns (exit success, stderr).
+fn run(name: &str, text: &str) -> (bool, String) {
+    let p = write(name, text);
+    let out = std::env::temp_dir().join(format!("nspfem-test-out-{name}"));
+    let o = Command::new(env!("CARGO_BIN_EXE_nspfem"))
+        .args([
+            "run",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--no-plots",
+        ])
+        .output()
+        .expect("run nspfem");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).to_string(),
+    )
+}
+
+fn assert_fails(name: &str, text: &str, needles: &[&str]) {
+    let (ok, err) = run(name, text);
+    assert!(!ok, "{name}: expected a failure");
+    for n in needles {
+        assert!(
+            err.contains(n),
+            "{name}: message {err:?} does not contain {n:?}"
+        );
+    }
+    // Nothing was simulated: no summary was written.
+    let out = std::env::temp_dir().join(format!("nspfem-test-out-{name}"));
+    assert!(
+        !out.join("summary.json").exists(),
+        "{name}: a simulation ran"
+    );
+}
+
+#[test]
+fn good_scenario_runs() {
+    let (ok, err) = run("good", GOOD);
+    assert!(ok, "{err}");
+}
+
+#[test]
+fn misspelt_key_is_named() {
+    assert_fails(
+        "misspelt",
+        &GOOD.replace("spacing = 0.5", "spacng = 0.5"),
+        &["spacng"],
+    );
+    assert_fails("missing", &GOOD.replace("spacing = 0.5", ""), &["spacing"]);
+}
+
+#[test]
+fn negative_spacing_is_named() {
+    assert_fails(
+        "negative",
+        &GOOD.replace("spacing = 0.5", "spacing = -0.5"),
+        &["spacing", "-0.5"],
+    );
+}
+
+#[test]
+fn unknown_behaviour_is_named() {
+    assert_fails(
+        "behaviour",
+        &GOOD.replace("\"elastic\"", "\"elastik\""),
+        &["elastik", "mises_voce"],
+    );
+}
+
+#[test]
+fn unknown_and_missing_properties_are_named() {
+    assert_fails(
+        "unknown_prop",
+        &GOOD.replace("PoissonRatio = 0.3", "PoissonRatio = 0.3, Cohesion = 1.0"),
+        &["Cohesion", "YoungModulus, PoissonRatio"],
+    );
+    assert_fails(
+        "missing_prop",
+        &GOOD.replace(", PoissonRatio = 0.3", ""),
+        &["PoissonRatio", "block"],
+    );
+}
+
+#[test]
+fn duplicate_nodes_are_named() {
+    let twice = GOOD.replace(
+        "[time]",
+        "[[geometry]]\ntype = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]\n[time]",
+    );
+    assert_fails("duplicates", &twice, &["node 15", "coincides with node 0"]);
+}
+
+#[test]
+fn collinear_nodes_are_rejected() {
+    let line = GOOD.replace(
+        "type = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]",
+        "type = \"polygon\"\npoints = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]",
+    );
+    assert_fails("collinear", &line, &["collinear"]);
+    // The same through the Rust API, with nodes given directly.
+    let e = nspfem::Model::new(vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], 1.0, None).unwrap_err();
+    assert!(e.to_string().contains("no triangle"), "{e}");
+    let e = nspfem::Model::new(vec![[0.0, 0.0], [1.0, 0.0]], 1.0, None).unwrap_err();
+    assert!(e.to_string().contains("at least three"), "{e}");
+}
+
+#[test]
+fn unknown_node_set_is_named() {
+    let t = format!("{GOOD}\n[[velocity]]\nnodes = \"bottom\"\nvy = 0.0\n");
+    assert_fails("nodeset", &t, &["bottom"]);
+}
+
+#[test]
+fn node_outside_every_kept_triangle_is_named() {
+    let mut x = nspfem::io::nodes::rectangle(
+        [0.0, 0.0],
+        [1.0, 1.0],
+        0.25,
+        nspfem::io::nodes::Lattice::Square,
+    )
+    .unwrap();
+    x.push([5.0, 5.0]);
+    let e = nspfem::Model::new(x, 0.25, None).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("node 25") && msg.contains("no mass"), "{msg}");
+}
