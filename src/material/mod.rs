@@ -11,6 +11,7 @@
 
 pub mod builtin;
 mod group;
+pub mod mfront;
 pub mod tensor;
 
 pub use group::{MaterialGroup, PropertyValue};

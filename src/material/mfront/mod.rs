@@ -1,0 +1,300 @@
+//! Behaviours from MFront libraries compiled with the `generic` interface,
+//! loaded at run time (MGIS's reading of the exported description, written
+//! again in Rust).
+//!
+//! ```no_run
+//! use nspfem::material::mfront::MFrontBehaviour;
+//! let b = MFrontBehaviour::load("libBehaviour.so", "DruckerPrager", "PlaneStrain")?;
+//! println!("{:?}", b.metadata().material_properties);
+//! # Ok::<(), nspfem::Error>(())
+//! ```
+//!
+//! Only small-strain standard behaviours are supported; the hypothesis is
+//! PlaneStrain (Axisymmetrical and PlaneStress load too, for hosts that
+//! support them). An orthotropic behaviour is integrated with its material
+//! frame equal to the global axes.
+
+mod elf;
+mod loader;
+pub mod metadata;
+
+use std::path::Path;
+use std::sync::Arc;
+
+pub use metadata::{
+    BehaviourType, Kinematic, Metadata, Symmetry, TangentBlock, TypedVariable,
+    SUPPORTED_API_VERSION,
+};
+
+use loader::{IntegrateFn, Layout, Lib, Setters};
+
+use super::group::DEFAULT_TEMPERATURE;
+use super::tensor::Isotropic;
+use super::{Behaviour, BehaviourInfo, Hypothesis, PointFailure, Points, Tangent, WaveSpeedSource};
+use crate::error::{Error, Result};
+
+/// Hypotheses nspfem can load behaviours for.
+pub const LOADABLE_HYPOTHESES: [&str; 3] = ["PlaneStrain", "Axisymmetrical", "PlaneStress"];
+
+/// A behaviour of an MFront library. Stateless besides the library's own
+/// global parameters: integration is a call through a function pointer, so
+/// it is `Send + Sync` and keeps the library loaded for as long as it lives.
+pub struct MFrontBehaviour {
+    lib: Arc<Lib>,
+    fun: IntegrateFn,
+    setters: Setters,
+    metadata: Metadata,
+    info: BehaviourInfo,
+    layout: Layout,
+    /// Offsets of YoungModulus and PoissonRatio in the material properties.
+    elastic: Option<(usize, usize)>,
+    /// Offset of `Temperature` in the external state variables.
+    temperature: Option<usize>,
+    /// Whether an isotropic `ElasticStrain` of 4 components is an ISV.
+    has_elastic_strain: bool,
+}
+
+impl std::fmt::Debug for MFrontBehaviour {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MFrontBehaviour")
+            .field("library", &self.lib.path())
+            .field("behaviour", &self.metadata.behaviour)
+            .field("hypothesis", &self.metadata.hypothesis)
+            .finish()
+    }
+}
+
+fn list(names: &[String]) -> String {
+    names.join(", ")
+}
+
+impl MFrontBehaviour {
+    /// Loads behaviour `name` of the library at `path` for `hypothesis`
+    /// (MFront's name, e.g. `PlaneStrain`).
+    ///
+    /// Errors (each naming the library and what is wrong): missing or
+    /// unloadable file; a library without that behaviour (listing the ones
+    /// it has); an API version other than 1; a behaviour that is not a
+    /// small-strain standard one; a hypothesis nspfem or the behaviour does
+    /// not support (listing the supported ones).
+    pub fn load(path: impl AsRef<Path>, name: &str, hypothesis: &str) -> Result<MFrontBehaviour> {
+        let path = path.as_ref();
+        let lib = Lib::open(path)?;
+        if name.is_empty() || name.contains('\0') {
+            return Err(Error::Library {
+                path: path.to_path_buf(),
+                what: format!("invalid behaviour name `{name}`"),
+            });
+        }
+        if !metadata::has_behaviour(&lib, name) {
+            let what = match elf::mfront_behaviours(path) {
+                Some(v) if v.is_empty() => format!(
+                    "has no MFront behaviour named `{name}`: it exports no MFront behaviour at all (is it an MFront library?)"
+                ),
+                Some(v) => format!(
+                    "has no MFront behaviour named `{name}`; its behaviours are: [{}]",
+                    list(&v)
+                ),
+                None => format!("has no MFront behaviour named `{name}`"),
+            };
+            return Err(Error::Library {
+                path: path.to_path_buf(),
+                what,
+            });
+        }
+        let Some(hyp) = Hypothesis::from_mfront_name(hypothesis) else {
+            // Tell which of the behaviour's hypotheses nspfem could use.
+            let supported = lib
+                .u16(&format!("{name}_nModellingHypotheses"))
+                .and_then(|n| {
+                    lib.string_array(&format!("{name}_ModellingHypotheses"), usize::from(n))
+                        .ok()
+                })
+                .unwrap_or_default();
+            let usable: Vec<String> = supported
+                .iter()
+                .filter(|h| LOADABLE_HYPOTHESES.contains(&h.as_str()))
+                .cloned()
+                .collect();
+            return Err(Error::Library {
+                path: path.to_path_buf(),
+                what: format!(
+                    "behaviour `{name}`: hypothesis `{hypothesis}` is not supported by nspfem (2D: {}); the behaviour supports [{}], of which nspfem can use [{}]",
+                    LOADABLE_HYPOTHESES.join(", "),
+                    list(&supported),
+                    list(&usable)
+                ),
+            });
+        };
+        let metadata = metadata::read(&lib, name, hyp)?;
+        let fun = lib
+            .integrate_fn(&metadata.function)
+            .ok_or_else(|| Error::Library {
+                path: path.to_path_buf(),
+                what: format!("function `{}` disappeared", metadata.function),
+            })?;
+        let setters = Setters::find(&lib, name, hyp.mfront_name());
+        let info = BehaviourInfo {
+            name: name.to_string(),
+            source: path.display().to_string(),
+            hypothesis: hyp,
+            material_properties: metadata.material_property_variables(),
+            internal_state_variables: metadata.internal_state_variable_variables(),
+            external_state_variables: metadata.external_state_variable_variables(),
+            parameters: metadata.parameters.clone(),
+        };
+        let layout = Layout {
+            gradients: hyp.stensor_size(),
+            isv: info.internal_state_variables_size(),
+            mp: info.material_properties_size(),
+            esv: info.external_state_variables_size(),
+            tangent: metadata.tangent_operator_size(),
+        };
+        let scalar_offset = |vars: &[super::Variable], n: &str| {
+            super::offset_of(vars, n).and_then(|(o, s)| (s == 1).then_some(o))
+        };
+        let elastic = match (
+            scalar_offset(&info.material_properties, "YoungModulus"),
+            scalar_offset(&info.material_properties, "PoissonRatio"),
+        ) {
+            (Some(e), Some(nu)) => Some((e, nu)),
+            _ => None,
+        };
+        let temperature = scalar_offset(&info.external_state_variables, "Temperature");
+        let has_elastic_strain = metadata.elastic_symmetry == Symmetry::Isotropic
+            && matches!(
+                super::offset_of(&info.internal_state_variables, "ElasticStrain"),
+                Some((_, 4))
+            );
+        Ok(MFrontBehaviour {
+            lib,
+            fun,
+            setters,
+            metadata,
+            info,
+            layout,
+            elastic,
+            temperature,
+            has_elastic_strain,
+        })
+    }
+
+    /// Everything the behaviour exports about itself.
+    pub fn metadata(&self) -> &Metadata {
+        &self.metadata
+    }
+
+    /// The speed of sound (m/s) the behaviour reports at a point with these
+    /// material properties and density, from a zero state with a zero
+    /// increment (Temperature 293.15 K, other external variables 0).
+    pub fn speed_of_sound(&self, material_properties: &[f64], density: f64) -> Result<f64> {
+        let mut esv = vec![0.0; self.layout.esv];
+        if let Some(o) = self.temperature {
+            esv[o] = DEFAULT_TEMPERATURE;
+        }
+        loader::speed_of_sound(self.fun, &self.layout, material_properties, density, &esv).map_err(
+            |e| Error::Library {
+                path: self.lib.path().to_path_buf(),
+                what: format!(
+                    "behaviour `{}`: speed of sound not available: {e}",
+                    self.info.name
+                ),
+            },
+        )
+    }
+
+    fn parameter_error(&self, name: &str, what: String) -> Error {
+        Error::invalid(format!(
+            "behaviour `{}` ({}): parameter `{name}`: {what}",
+            self.info.name,
+            self.lib.path().display()
+        ))
+    }
+}
+
+impl Behaviour for MFrontBehaviour {
+    fn info(&self) -> &BehaviourInfo {
+        &self.info
+    }
+
+    fn integrate(&self, dt: f64, tangent: Tangent, points: Points<'_>) -> Result<(), PointFailure> {
+        loader::integrate_points(self.fun, &self.info.name, &self.layout, dt, tangent, points)
+    }
+
+    fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
+        if let Some((e, nu)) = self.elastic {
+            let (e, nu) = (*mp.get(e)?, *mp.get(nu)?);
+            let c = (Isotropic::new(e, nu).p_wave_modulus() / density).sqrt();
+            return Some((c, WaveSpeedSource::ElasticProperties));
+        }
+        let c = self.speed_of_sound(mp, density).ok()?;
+        Some((c, WaveSpeedSource::SpeedOfSound))
+    }
+
+    fn elastic_strain_from_stress(&self, mp: &[f64], stress: &[f64; 4]) -> Option<[f64; 4]> {
+        if !self.has_elastic_strain {
+            return None;
+        }
+        let (e, nu) = self.elastic?;
+        Some(Isotropic::new(*mp.get(e)?, *mp.get(nu)?).strain(stress))
+    }
+
+    fn set_parameter(&self, name: &str, value: f64) -> Result<()> {
+        let Some(p) = self.metadata.parameters.iter().find(|p| p.name == name) else {
+            return Err(Error::UnknownName {
+                behaviour: self.info.name.clone(),
+                kind: "parameter".into(),
+                name: name.to_string(),
+                valid: self
+                    .metadata
+                    .parameters
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        };
+        let fits = match p.kind {
+            "real" => value.is_finite(),
+            "int" => value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64,
+            "ushort" => value.fract() == 0.0 && (0.0..=65535.0).contains(&value),
+            _ => false,
+        };
+        if !fits {
+            return Err(self.parameter_error(
+                name,
+                format!("{value} is not a valid value of a `{}` parameter", p.kind),
+            ));
+        }
+        self.setters
+            .set(p.kind, name, value)
+            .map_err(|e| self.parameter_error(name, e))
+    }
+}
+
+/// Loads an MFront behaviour as a shareable trait object (what scenario
+/// files use).
+pub fn load_behaviour(path: &Path, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>> {
+    Ok(Arc::new(MFrontBehaviour::load(path, name, hypothesis)?))
+}
+
+/// Names of the MFront behaviours a library exports (read from its ELF
+/// dynamic symbol table), sorted.
+pub fn list_behaviours(path: &Path) -> Result<Vec<String>> {
+    elf::mfront_behaviours(path).ok_or_else(|| Error::Library {
+        path: path.to_path_buf(),
+        what: "cannot be read as an ELF shared library".into(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn behaviour_is_send_sync() {
+        assert_send_sync::<MFrontBehaviour>();
+    }
+}

@@ -1,0 +1,139 @@
+//! Integration throughput of MFront behaviours through the model's material
+//! group path (strain update, state copies, `integrate_parallel`), one
+//! thread against rayon, printed in ns per node. Compared with the built-in
+//! `elastic` law to show the loader's own overhead.
+//!
+//! Run with `cargo test --release --test mfront_throughput -- --nocapture`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use nspfem::material::builtin::builtin;
+use nspfem::material::mfront::load_behaviour;
+use nspfem::material::{Behaviour, MaterialGroup, PropertyValue};
+
+fn ogs_lib() -> Option<PathBuf> {
+    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
+    let path = std::env::var_os("NSPFEM_OGS_LIB")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
+        });
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(
+        !required,
+        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
+        path.display()
+    );
+    println!(
+        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
+        path.display()
+    );
+    None
+}
+
+/// Name, behaviour, material properties, preload steps.
+type Case<'a> = (
+    &'a str,
+    Arc<dyn Behaviour>,
+    &'a [(String, PropertyValue)],
+    usize,
+);
+
+fn props(list: &[(&str, f64)]) -> Vec<(String, PropertyValue)> {
+    list.iter()
+        .map(|(n, v)| (n.to_string(), PropertyValue::Uniform(*v)))
+        .collect()
+}
+
+/// ns per node of `reps` group integrations of `n` nodes in a pool of
+/// `threads` threads; `preload` steps are taken first (and committed) so
+/// that a plastic behaviour is on its yield surface.
+fn measure(
+    b: Arc<dyn Behaviour>,
+    p: &[(String, PropertyValue)],
+    deps: [f64; 3],
+    n: usize,
+    preload: usize,
+    reps: usize,
+    threads: usize,
+) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let mut g = MaterialGroup::new("m", b, 2000.0, (0..n).collect(), p).unwrap();
+    let deps = vec![deps; n];
+    pool.install(|| {
+        for _ in 0..preload {
+            g.integrate(1e-3, &deps).unwrap();
+            g.commit();
+        }
+        // Warm-up (page faults, caches), not timed.
+        g.integrate(1e-3, &deps).unwrap();
+        let t = Instant::now();
+        for _ in 0..reps {
+            // Not committed: every repetition integrates the same (plastic)
+            // increment from the same state.
+            g.integrate(1e-3, &deps).unwrap();
+        }
+        let ns = t.elapsed().as_secs_f64() * 1e9 / (reps * n) as f64;
+        if let Ok((o, _)) = g
+            .behaviour()
+            .info()
+            .internal_state_variable("EquivalentPlasticStrain")
+        {
+            let p0 = g.internal_state(0)[o];
+            g.commit();
+            assert!(
+                g.internal_state(0)[o] > p0,
+                "the timed increment was not plastic"
+            );
+        }
+        ns
+    })
+}
+
+#[test]
+fn integration_throughput_single_thread_and_rayon() {
+    let Some(lib) = ogs_lib() else { return };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let n = 20_000;
+    let reps = 10;
+    let elastic = props(&[("YoungModulus", 1e6), ("PoissonRatio", 0.3)]);
+    let dp_props = props(&[
+        ("YoungModulus", 1e6),
+        ("PoissonRatio", 0.3),
+        ("Cohesion", 1e3),
+        ("FrictionParameter", 0.1),
+        ("DilatancyParameter", 0.05),
+    ]);
+    let cases: Vec<Case> = vec![
+        (
+            "StandardElasticityBrick",
+            load_behaviour(&lib, "StandardElasticityBrick", "PlaneStrain").unwrap(),
+            &elastic,
+            0,
+        ),
+        (
+            "DruckerPrager (plastic)",
+            load_behaviour(&lib, "DruckerPrager", "PlaneStrain").unwrap(),
+            &dp_props,
+            30,
+        ),
+        ("built-in elastic", builtin("elastic").unwrap(), &elastic, 0),
+    ];
+    for (name, b, p, preload) in cases {
+        let deps = [-1e-5, 0.0, 2e-4];
+        let one = measure(b.clone(), p, deps, n, preload, reps, 1);
+        let all = measure(b, p, deps, n, preload, reps, threads);
+        println!(
+            "throughput {name}: {one:.0} ns/node on 1 thread, {all:.0} ns/node on {threads} threads (rayon), speed-up {:.2}",
+            one / all
+        );
+        assert!(one.is_finite() && all.is_finite());
+    }
+}
