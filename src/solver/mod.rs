@@ -6,6 +6,7 @@
 //! buffers and a second mesh, and swaps them in only when the step is
 //! complete. A behaviour failure is retried with a smaller time step.
 
+pub mod contact;
 mod timing;
 
 pub use timing::PhaseTimes;
@@ -102,6 +103,7 @@ pub struct Model {
     internal_work: f64,
     times: PhaseTimes,
     scratch: Scratch,
+    rigid_bodies: contact::RigidBodies,
 }
 
 const NONE: u32 = u32::MAX;
@@ -180,6 +182,7 @@ impl Model {
             internal_work: 0.0,
             times: PhaseTimes::default(),
             scratch: Scratch::default(),
+            rigid_bodies: contact::RigidBodies::default(),
         })
     }
 
@@ -495,6 +498,9 @@ impl Model {
             });
         }
         self.a.copy_from_slice(&a);
+        // Keep the contact acceleration of the last step (resting contacts).
+        self.rigid_bodies
+            .restore_accelerations(&mut self.a, &self.prescribed);
         self.scratch.a = a;
         self.scratch.f_int = f;
         self.dt = self.cfl_dt(&self.mesh);
@@ -655,6 +661,21 @@ impl Model {
             }
         }
         s.a = a;
+        // 7: contact with the rigid bodies (on the scratch buffers).
+        self.rigid_bodies.correct(
+            self.time,
+            dt,
+            self.spacing,
+            contact::StepNodes {
+                x_start: &self.x,
+                x: &mut s.x,
+                u: &mut s.u,
+                v: &mut s.v,
+                a: &mut s.a,
+                mass: &self.mass,
+                prescribed: &self.prescribed,
+            },
+        );
         if let Some(j) = (0..n).find(|&j| {
             !(s.a[j][0].is_finite()
                 && s.a[j][1].is_finite()
@@ -686,6 +707,7 @@ impl Model {
         for g in &mut self.groups {
             g.commit();
         }
+        self.rigid_bodies.commit();
         self.time += dt;
         self.steps += 1;
         self.dt = self.cfl_dt(&self.mesh);
@@ -804,6 +826,23 @@ impl Model {
     /// J per metre (elastic stored energy plus dissipation).
     pub fn internal_work(&self) -> f64 {
         self.internal_work
+    }
+    /// Adds a rigid body (its points are its position now). Returns its
+    /// index.
+    pub fn add_rigid_body(&mut self, body: contact::RigidBody) -> Result<usize> {
+        self.rigid_bodies.add(body, self.time)
+    }
+    /// The rigid bodies, their contact state and reactions.
+    pub fn rigid_bodies(&self) -> &contact::RigidBodies {
+        &self.rigid_bodies
+    }
+    /// Contact reaction of rigid body `index` over the last step.
+    pub fn rigid_body_reaction(&self, index: usize) -> Result<contact::Reaction> {
+        self.rigid_bodies
+            .reactions()
+            .get(index)
+            .copied()
+            .ok_or_else(|| Error::invalid(format!("rigid body index {index} out of range")))
     }
     /// Accumulated wall time per phase of the step.
     pub fn phase_times(&self) -> &PhaseTimes {
