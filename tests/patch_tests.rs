@@ -377,3 +377,176 @@ fn isolated_node_gets_zero_strain_and_force_without_nan() {
     assert_eq!(f[far], [0.0; 2]);
     assert!(f.iter().flatten().all(|v| v.is_finite()));
 }
+
+// ---------------------------------------------------------------------------
+// Re-meshing with the diagonal hysteresis (`Mesh::rebuild_from`).
+
+/// Square lattice `nx × ny` at spacing `h`, jittered by `±jitter`.
+fn lattice(seed: u64, nx: usize, ny: usize, h: f64, jitter: f64) -> Vec<[f64; 2]> {
+    let mut rng = SplitMix64(seed);
+    let mut x = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (dx, dy) = if jitter > 0.0 {
+                (rng.range(-jitter, jitter), rng.range(-jitter, jitter))
+            } else {
+                (0.0, 0.0)
+            };
+            x.push([i as f64 * h + dx, j as f64 * h + dy]);
+        }
+    }
+    x
+}
+
+fn sorted_set(tris: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut v: Vec<[u32; 3]> = tris
+        .iter()
+        .map(|t| {
+            let mut s = *t;
+            s.sort_unstable();
+            s
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+fn angle_at(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let u = [a[0] - o[0], a[1] - o[1]];
+    let v = [b[0] - o[0], b[1] - o[1]];
+    (u[0] * v[1] - u[1] * v[0])
+        .abs()
+        .atan2(u[0] * v[0] + u[1] * v[1])
+}
+
+/// Asserts that `tris` is a valid triangulation of the same region as
+/// `reference` (CCW, every edge used at most twice and then in opposite
+/// directions, same total area) and returns the largest violation of the
+/// local Delaunay condition: max over interior edges of (sum of the two
+/// opposite angles − π).
+fn check_triangulation(name: &str, x: &[[f64; 2]], tris: &[[u32; 3]], reference_area: f64) -> f64 {
+    let mut edges: std::collections::HashMap<(u32, u32), u32> = Default::default();
+    let mut area = 0.0;
+    for t in tris {
+        let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
+        let o = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+        assert!(o > 0.0, "{name}: triangle {t:?} not CCW");
+        area += o;
+        for k in 0..3 {
+            let e = (t[k], t[(k + 1) % 3]);
+            let opposite = t[(k + 2) % 3];
+            assert!(
+                edges.insert(e, opposite).is_none(),
+                "{name}: directed edge {e:?} used twice"
+            );
+        }
+    }
+    assert!(
+        (area - reference_area).abs() <= 1e-12 * reference_area,
+        "{name}: Σ areas {area} vs {reference_area}"
+    );
+    let mut worst = f64::NEG_INFINITY;
+    for (&(a, b), &c) in &edges {
+        if let Some(&d) = edges.get(&(b, a)) {
+            let p = |i: u32| x[i as usize];
+            let s = angle_at(p(c), p(a), p(b)) + angle_at(p(d), p(a), p(b));
+            worst = worst.max(s - std::f64::consts::PI);
+        }
+    }
+    worst
+}
+
+#[test]
+fn rebuild_from_keeps_previous_diagonals_within_hysteresis_and_still_passes_patch_tests() {
+    let (nx, ny, h) = (40, 25, 0.1);
+    let tol = nspfem::mesh::DEFAULT_FLIP_HYSTERESIS;
+    // Previous mesh: the exact (cocircular) lattice; current positions: the
+    // lattice jittered by 1e-4 h, so every quad is within ~1e-3 rad of
+    // cocircular and plain Delaunay picks its diagonals by the jitter.
+    let x0 = lattice(51, nx, ny, h, 0.0);
+    let x1 = lattice(52, nx, ny, h, 1e-4 * h);
+    let prev = Mesh::build(&x0, h, 1.5).unwrap();
+    let plain = Mesh::build(&x1, h, 1.5).unwrap();
+    let mut kept = Mesh::default();
+    kept.rebuild_from(&x1, h, 1.5, Some((&prev, tol))).unwrap();
+
+    let x1_ = &x1;
+    let hull: f64 = plain
+        .delaunay_triangles()
+        .iter()
+        .map(|t| {
+            let (a, b, c) = (x1_[t[0] as usize], x1_[t[1] as usize], x1_[t[2] as usize]);
+            0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+        })
+        .sum();
+    let region: f64 = plain.triangle_areas().iter().sum();
+    let dev_plain = check_triangulation("plain", &x1, plain.delaunay_triangles(), hull);
+    let dev_kept = check_triangulation("hysteresis", &x1, kept.delaunay_triangles(), hull);
+    assert!(
+        dev_plain <= 1e-12,
+        "plain Delaunay violated by {dev_plain:e} rad"
+    );
+    assert!(
+        dev_kept <= tol,
+        "kept diagonals violate Delaunay by {dev_kept:e} rad > {tol}"
+    );
+    let differ = sorted_set(plain.triangles()) != sorted_set(prev.triangles());
+    assert!(
+        differ,
+        "the jitter did not change any diagonal: test is void"
+    );
+    assert!(kept.kept_diagonals() > 0);
+    assert_eq!(
+        sorted_set(kept.triangles()),
+        sorted_set(prev.triangles()),
+        "every near-cocircular quad should keep the previous diagonal"
+    );
+    // Tolerance 0 is plain Delaunay.
+    let mut zero = Mesh::default();
+    zero.rebuild_from(&x1, h, 1.5, Some((&prev, 0.0))).unwrap();
+    assert_eq!(zero.triangles(), plain.triangles());
+    assert_eq!(zero.kept_diagonals(), 0);
+
+    // The mesh with kept diagonals is as good for the patch tests.
+    let sum_at: f64 = kept.smoothing_areas().iter().sum();
+    assert!(
+        (sum_at - region).abs() <= 1e-12 * region,
+        "Σ Ã {sum_at} vs the plain mesh's region {region}"
+    );
+    let a = [[2e-3, -1e-3], [0.5e-3, 3e-3]];
+    let du: Vec<[f64; 2]> = x1
+        .iter()
+        .map(|p| {
+            [
+                a[0][0] * p[0] + a[0][1] * p[1],
+                a[1][0] * p[0] + a[1][1] * p[1],
+            ]
+        })
+        .collect();
+    let exact = [a[0][0], a[1][1], a[0][1] + a[1][0]];
+    let mut eps = vec![[0.0; 3]; x1.len()];
+    kept.strain_increments(&du, &mut eps);
+    for (j, e) in eps.iter().enumerate() {
+        for c in 0..3 {
+            assert!(
+                (e[c] - exact[c]).abs() <= 1e-12 * 4e-3,
+                "node {j}: strain {e:?} vs {exact:?}"
+            );
+        }
+    }
+    let sigma = [1e5, 2e5, -5e4];
+    let mut f = vec![[0.0; 2]; x1.len()];
+    kept.internal_forces(&vec![sigma; x1.len()], &mut f);
+    for (j, fj) in f.iter().enumerate() {
+        if !kept.boundary()[j] {
+            assert!(
+                fj[0].abs().max(fj[1].abs()) <= 1e-9 * 2.3e5 * h,
+                "node {j}: {fj:?}"
+            );
+        }
+    }
+    eprintln!(
+        "hysteresis: {} diagonals kept, max Delaunay violation {dev_kept:.2e} rad (plain {dev_plain:.2e})",
+        kept.kept_diagonals()
+    );
+}
