@@ -598,6 +598,13 @@ fn mesh_matches_cgal_on_perturbed_lattices() {
     // so the Delaunay choice of diagonal rests on exact predicates.
     let x = square_lattice(11, 100, 100, h, 1e-9 * h, |_| true);
     compare(exe, "square_lattice_jitter_1e-9h", &x, h, 1.5);
+    // The same far from the origin (offset 10^4 h): the predicates must resolve
+    // differences at 1e-4 of the coordinates' magnitude.
+    let x: Vec<[f64; 2]> = square_lattice(13, 60, 60, h, 1e-6 * h, |_| true)
+        .into_iter()
+        .map(|p| [p[0] + 500.0, p[1] - 700.0])
+        .collect();
+    compare(exe, "square_lattice_offset_jitter_1e-6h", &x, h, 1.5);
     // Hexagonal lattice with a circular hole, perturbed by ±0.1 h.
     let c = [50.0 * h, 43.0 * h];
     let x = hex_lattice(12, 100, 100, h, 0.1 * h, |p| {
