@@ -550,3 +550,26 @@ fn rebuild_from_keeps_previous_diagonals_within_hysteresis_and_still_passes_patc
         kept.kept_diagonals()
     );
 }
+
+#[test]
+fn coincident_node_is_left_isolated_without_nan() {
+    // spade merges coincident points: exactly one of two coincident nodes is
+    // in the triangles, the other is isolated (no mass division, no NaN).
+    let (mut x, _) = square_cloud(61, 0.1);
+    let n0 = x.len();
+    let twin = 7;
+    x.push(x[twin]);
+    let mesh = Mesh::build(&x, 0.1, 1.5).unwrap();
+    let iso: Vec<usize> = (0..x.len()).filter(|&j| mesh.is_isolated(j)).collect();
+    assert_eq!(iso.len(), 1, "isolated nodes {iso:?}");
+    assert!(iso[0] == twin || iso[0] == n0, "isolated {iso:?}");
+    let sum_at: f64 = mesh.smoothing_areas().iter().sum();
+    assert!((sum_at - 1.0).abs() <= 1e-12);
+    let du: Vec<[f64; 2]> = x.iter().map(|p| [p[0] * 1e-3, 0.0]).collect();
+    let mut eps = vec![[0.0; 3]; x.len()];
+    mesh.strain_increments(&du, &mut eps);
+    for (j, e) in eps.iter().enumerate() {
+        let want = if mesh.is_isolated(j) { 0.0 } else { 1e-3 };
+        assert!((e[0] - want).abs() <= 1e-14, "node {j}: {e:?}");
+    }
+}
