@@ -1,0 +1,288 @@
+//! The loader against small hand-written generic-interface libraries (C,
+//! compiled here with `cc`): the API-version refusal, a behaviour that fails
+//! with a message and a proposed time-step scaling, the speed of sound as
+//! the wave-speed source, parameters, and the solver's retry with the
+//! behaviour's `rdt`. Skipped (with a message) where no C compiler exists.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::Arc;
+
+use nspfem::material::mfront::{MFrontBehaviour, Symmetry};
+use nspfem::material::{Behaviour, Points, PropertyValue, Tangent, WaveSpeedSource};
+use nspfem::solver::SolverOptions;
+use nspfem::{Error, Model};
+
+/// A strain-based behaviour "Fake": σ1 = σ0 + k·Δε (k = material property
+/// `Stiffness`), ISV `Count` incremented per call, speed of sound 123 m/s,
+/// failing (−1, message, rdt = 0.25) when a strain increment exceeds the
+/// real parameter `limit`; the unsigned-short parameter `mode` = 1 makes
+/// every call fail. "Fake2" declares API version 2.
+const SOURCE: &str = r#"
+#include <string.h>
+#include <math.h>
+typedef struct { const double* g; double* f; const double* rho; const double* mp;
+                 double* isv; double* se; double* de; const double* esv; } State;
+typedef struct { const double* g; const double* f; const double* rho; const double* mp;
+                 const double* isv; const double* se; const double* de; const double* esv; } InitialState;
+typedef struct { char* msg; double dt; double* K; double* rdt; double* c;
+                 InitialState s0; State s1; } Data;
+
+const char* Fake_mfront_ept = "Fake";
+const char* Fake_tfel_version = "test-1.0";
+const char* Fake_mfront_interface = "Generic";
+const char* Fake_author = "nspfem tests";
+unsigned short Fake_mfront_mkt = 1;
+unsigned short Fake_api_version = 1;
+unsigned short Fake_BehaviourType = 1;
+unsigned short Fake_BehaviourKinematic = 1;
+unsigned short Fake_SymmetryType = 0;
+unsigned short Fake_ElasticSymmetryType = 0;
+unsigned short Fake_nModellingHypotheses = 2;
+const char* Fake_ModellingHypotheses[2] = {"PlaneStrain", "Tridimensional"};
+unsigned short Fake_nGradients = 1;
+const char* Fake_Gradients[1] = {"Strain"};
+int Fake_GradientsTypes[1] = {1};
+unsigned short Fake_nThermodynamicForces = 1;
+const char* Fake_ThermodynamicForces[1] = {"Stress"};
+int Fake_ThermodynamicForcesTypes[1] = {1};
+unsigned short Fake_nTangentOperatorBlocks = 2;
+const char* Fake_TangentOperatorBlocks[2] = {"Stress", "Strain"};
+unsigned short Fake_nMaterialProperties = 1;
+const char* Fake_MaterialProperties[1] = {"Stiffness"};
+unsigned short Fake_nInternalStateVariables = 1;
+const char* Fake_InternalStateVariables[1] = {"Count"};
+int Fake_InternalStateVariablesTypes[1] = {0};
+unsigned short Fake_nExternalStateVariables = 0;
+const char* const* Fake_ExternalStateVariables = 0;
+const int* Fake_ExternalStateVariablesTypes = 0;
+unsigned short Fake_requiresStiffnessTensor = 0;
+unsigned short Fake_requiresThermalExpansionCoefficientTensor = 0;
+unsigned short Fake_TemperatureRemovedFromExternalStateVariables = 1;
+unsigned short Fake_ComputesInternalEnergy = 0;
+unsigned short Fake_ComputesDissipatedEnergy = 0;
+unsigned short Fake_nParameters = 2;
+const char* Fake_Parameters[2] = {"limit", "mode"};
+int Fake_ParametersTypes[2] = {0, 2};
+double Fake_limit_ParameterDefaultValue = 1e-2;
+unsigned short Fake_mode_ParameterDefaultValue = 0;
+
+static double limit = 1e-2;
+static unsigned short mode = 0;
+int Fake_setParameter(const char* n, double v) {
+  if (strcmp(n, "limit") == 0) { limit = v; return 1; }
+  return 0;
+}
+int Fake_setUnsignedShortParameter(const char* n, unsigned short v) {
+  if (strcmp(n, "mode") == 0) { mode = v; return 1; }
+  return 0;
+}
+
+int Fake_PlaneStrain(Data* d) {
+  const double k = d->s1.mp[0];
+  int i;
+  if (d->K[0] > 50) { *(d->c) = 123.0; }
+  if (d->s1.esv[0] != 293.15) { strcpy(d->msg, "unexpected temperature"); return -1; }
+  if (mode == 1) { strcpy(d->msg, "always failing"); *(d->rdt) = 0.5; return -1; }
+  for (i = 0; i != 4; ++i) {
+    if (fabs(d->s1.g[i] - d->s0.g[i]) > limit) {
+      strcpy(d->msg, "increment too large");
+      *(d->rdt) = 0.25;
+      return -1;
+    }
+  }
+  for (i = 0; i != 4; ++i) {
+    d->s1.f[i] = d->s0.f[i] + k * (d->s1.g[i] - d->s0.g[i]);
+  }
+  d->s1.isv[0] = d->s0.isv[0] + 1;
+  {
+    const double r = d->K[0] > 50 ? d->K[0] - 100 : d->K[0];
+    if (r > 0.5) {
+      for (i = 0; i != 16; ++i) { d->K[i] = (i % 5 == 0) ? k : 0.0; }
+    }
+  }
+  if (*(d->rdt) > 2) { *(d->rdt) = 2; }
+  return 1;
+}
+
+const char* Fake2_mfront_ept = "Fake2";
+unsigned short Fake2_mfront_mkt = 1;
+unsigned short Fake2_api_version = 2;
+unsigned short Fake2_BehaviourType = 1;
+unsigned short Fake2_BehaviourKinematic = 1;
+"#;
+
+fn fake_library() -> Option<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("nspfem-mfront-fake-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = dir.join("fake.c");
+    let lib = dir.join("libfake.so");
+    std::fs::write(&src, SOURCE).unwrap();
+    match Command::new("cc")
+        .args(["-shared", "-fPIC", "-O1", "-o"])
+        .arg(&lib)
+        .arg(&src)
+        .arg("-lm")
+        .output()
+    {
+        Ok(o) if o.status.success() => Some(lib),
+        Ok(o) => panic!(
+            "cc failed to compile the test library: {}",
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        Err(e) => {
+            println!("skipped: no C compiler `cc` ({e})");
+            None
+        }
+    }
+}
+
+fn one_point(
+    b: &dyn Behaviour,
+    strains: &[[f64; 4]],
+    tangent: Tangent,
+) -> (
+    Vec<f64>,
+    Vec<f64>,
+    Result<(), nspfem::material::PointFailure>,
+) {
+    let n = strains.len();
+    let e0 = vec![0.0; 4 * n];
+    let e1: Vec<f64> = strains.iter().flatten().copied().collect();
+    let s0 = vec![1.0; 4 * n];
+    let mut s1 = vec![0.0; 4 * n];
+    let z0 = vec![5.0; n];
+    let mut z1 = vec![0.0; n];
+    let mp = vec![1000.0; n];
+    let esv = vec![293.15; n];
+    let rho = vec![1.0; n];
+    let mut k = vec![-1.0; 16 * n];
+    let r = b.integrate(
+        1.0,
+        tangent,
+        Points {
+            n,
+            first: 10,
+            gradients0: &e0,
+            gradients1: &e1,
+            stress0: &s0,
+            stress1: &mut s1,
+            isv0: &z0,
+            isv1: &mut z1,
+            material_properties: &mp,
+            esv0: &esv,
+            esv1: &esv,
+            density: &rho,
+            tangent: Some(&mut k),
+        },
+    );
+    assert!(z1.iter().all(|&z| z == 6.0 || z == 0.0));
+    (s1, k, r)
+}
+
+#[test]
+fn hand_written_generic_libraries() {
+    let Some(lib) = fake_library() else { return };
+    // API version 2 is refused, naming the library and the version.
+    let e = MFrontBehaviour::load(&lib, "Fake2", "PlaneStrain").unwrap_err();
+    println!("{e}");
+    assert!(matches!(e, Error::Library { .. }));
+    assert!(e.to_string().contains("API version 2"), "{e}");
+    assert!(e.to_string().contains("libfake.so"), "{e}");
+    // A hypothesis nspfem knows but the behaviour does not list.
+    let e = MFrontBehaviour::load(&lib, "Fake", "Axisymmetrical").unwrap_err();
+    println!("{e}");
+    assert!(matches!(e, Error::UnknownName { .. }));
+    assert!(e.to_string().contains("PlaneStrain, Tridimensional"), "{e}");
+
+    let b = MFrontBehaviour::load(&lib, "Fake", "PlaneStrain").unwrap();
+    let m = b.metadata();
+    assert_eq!(m.tfel_version, "test-1.0");
+    assert_eq!(m.symmetry, Symmetry::Isotropic);
+    assert_eq!(b.info().material_properties.len(), 1);
+    assert_eq!(b.info().external_state_variables[0].name, "Temperature");
+    assert_eq!(m.parameters[1].kind, "ushort");
+    assert_eq!(m.parameters[0].default, 1e-2);
+
+    // No elastic properties: the wave speed is the speed of sound.
+    assert_eq!(
+        b.wave_speed(&[1000.0], 1.0),
+        Some((123.0, WaveSpeedSource::SpeedOfSound))
+    );
+    assert!(b.elastic_strain_from_stress(&[1000.0], &[1.0; 4]).is_none());
+
+    // Success, with and without a tangent.
+    let (s, k, r) = one_point(&b, &[[1e-3, 0.0, 0.0, 0.0]; 3], Tangent::None);
+    r.unwrap();
+    assert_eq!(s[0], 2.0);
+    assert_eq!(s[1], 1.0);
+    assert!(
+        k.iter().all(|&v| v == -1.0),
+        "no tangent written when none is asked"
+    );
+    let (_, k, r) = one_point(&b, &[[1e-3, 0.0, 0.0, 0.0]; 2], Tangent::Consistent);
+    r.unwrap();
+    assert_eq!((k[0], k[1], k[16 + 15]), (1000.0, 0.0, 1000.0));
+
+    // Failure of the second point: message, rdt, point index.
+    let (_, _, r) = one_point(
+        &b,
+        &[[1e-3, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0]],
+        Tangent::None,
+    );
+    let f = r.unwrap_err();
+    println!("{f:?}");
+    assert_eq!(f.point, 11);
+    assert_eq!(f.message, "increment too large");
+    assert_eq!(f.rdt, 0.25);
+
+    // Parameters by name, of both kinds; the library's own setters.
+    b.set_parameter("limit", 1.0).unwrap();
+    let (_, _, r) = one_point(&b, &[[0.5, 0.0, 0.0, 0.0]], Tangent::None);
+    r.unwrap();
+    b.set_parameter("limit", 1e-2).unwrap();
+    assert!(b.set_parameter("mode", -1.0).is_err());
+    assert!(b.set_parameter("nope", 1.0).is_err());
+
+    // The solver retries with the behaviour's rdt, then succeeds.
+    let b: Arc<dyn Behaviour> = Arc::new(b);
+    let mut model = square_model(b.clone());
+    model
+        .set_options(SolverOptions {
+            max_retries: 12,
+            ..SolverOptions::default()
+        })
+        .unwrap();
+    let info = model.step().unwrap();
+    println!("step after retries: {info:?}");
+    assert!(info.retries >= 2, "{info:?}");
+    // Always failing: the model reports node, behaviour and message, and
+    // stays where it was.
+    b.set_parameter("mode", 1.0).unwrap();
+    let t = model.time();
+    let e = model.step().unwrap_err();
+    println!("{e}");
+    assert!(matches!(e, Error::Integration { .. }));
+    assert!(e.to_string().contains("always failing") && e.to_string().contains("Fake"));
+    assert_eq!(model.time(), t);
+    b.set_parameter("mode", 0.0).unwrap();
+    model.step().unwrap();
+    let _ = std::fs::remove_dir_all(lib.parent().unwrap());
+}
+
+fn square_model(b: Arc<dyn Behaviour>) -> Model {
+    let mut x = Vec::new();
+    for j in 0..4 {
+        for i in 0..4 {
+            x.push([i as f64, j as f64]);
+        }
+    }
+    let n = x.len();
+    let mut m = Model::new(x, 1.0, None).unwrap();
+    let props = vec![("Stiffness".to_string(), PropertyValue::Uniform(1000.0))];
+    let nodes: Vec<usize> = (0..n).collect();
+    m.add_material("fake", b, 1.0, &nodes, &props).unwrap();
+    // A fast node: its first strain increment is far above `limit`.
+    m.set_velocity(5, [50.0, 0.0]).unwrap();
+    m
+}
