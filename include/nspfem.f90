@@ -1,0 +1,498 @@
+! nspfem.f90: Fortran 2003 (iso_c_binding) interfaces to the nspfem C API
+! (include/nspfem.h), plus helpers for strings.
+!
+! Compile this file with the host program, e.g.
+!   gfortran $(pkg-config --variable=fortran_module nspfem) host.f90 \
+!            $(pkg-config --libs nspfem)
+!
+! Conventions are those of nspfem.h: every function returns a status
+! (NSPFEM_STATUS_OK = 0 is success; nspfem_last_error_message() gives the
+! message of the last failure on this thread); handles are type(c_ptr);
+! node indices are 0-based; 2-vectors are stored flat (x0, y0, x1, y1, ...),
+! which is an array xy(2, n) in Fortran; units are SI. Strings passed in must
+! be NUL-terminated: use nspfem_c_string("name"). Arrays of property names are
+! arrays of c_loc() of such strings (see examples/fortran/vibration.f90).
+! A model is used from one thread at a time.
+module nspfem
+  use, intrinsic :: iso_c_binding
+  implicit none
+
+  ! Version of the C API these interfaces describe.
+  integer, parameter :: NSPFEM_VERSION_MAJOR = 0
+  integer, parameter :: NSPFEM_VERSION_MINOR = 1
+  integer, parameter :: NSPFEM_VERSION_PATCH = 0
+  real(c_double), parameter :: NSPFEM_DEFAULT_ALPHA = 1.5_c_double
+
+  ! nspfem_status
+  integer(c_int), parameter :: NSPFEM_STATUS_OK = 0
+  integer(c_int), parameter :: NSPFEM_STATUS_NULL_ARGUMENT = 1
+  integer(c_int), parameter :: NSPFEM_STATUS_INVALID_LENGTH = 2
+  integer(c_int), parameter :: NSPFEM_STATUS_INVALID_INPUT = 3
+  integer(c_int), parameter :: NSPFEM_STATUS_INVALID_NODE = 4
+  integer(c_int), parameter :: NSPFEM_STATUS_UNKNOWN_NAME = 5
+  integer(c_int), parameter :: NSPFEM_STATUS_MISSING_PROPERTY = 6
+  integer(c_int), parameter :: NSPFEM_STATUS_MESH = 7
+  integer(c_int), parameter :: NSPFEM_STATUS_INTEGRATION = 8
+  integer(c_int), parameter :: NSPFEM_STATUS_NON_FINITE = 9
+  integer(c_int), parameter :: NSPFEM_STATUS_LIBRARY = 10
+  integer(c_int), parameter :: NSPFEM_STATUS_IO = 11
+  integer(c_int), parameter :: NSPFEM_STATUS_BUFFER_TOO_SMALL = 12
+  integer(c_int), parameter :: NSPFEM_STATUS_PANIC = 13
+
+  ! nspfem_variable_kind
+  integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_MATERIAL_PROPERTY = 0
+  integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_INTERNAL_STATE_VARIABLE = 1
+  integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_EXTERNAL_STATE_VARIABLE = 2
+  integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_PARAMETER = 3
+
+  ! What one step did (nspfem_step_info).
+  type, bind(c) :: nspfem_step_info
+    real(c_double) :: dt       ! time step taken, s
+    real(c_double) :: time     ! time at the end of the step, s
+    integer(c_int32_t) :: retries
+  end type nspfem_step_info
+
+  interface
+    ! --- library, errors ----------------------------------------------------
+    function nspfem_version() bind(c, name="nspfem_version")
+      import :: c_ptr
+      type(c_ptr) :: nspfem_version
+    end function
+    function nspfem_last_error() bind(c, name="nspfem_last_error")
+      import :: c_ptr
+      type(c_ptr) :: nspfem_last_error
+    end function
+    function nspfem_last_error_copy(buf, buf_len, required) bind(c, name="nspfem_last_error_copy")
+      import :: c_int, c_char, c_size_t
+      character(kind=c_char), dimension(*), intent(out) :: buf
+      integer(c_size_t), value :: buf_len
+      integer(c_size_t), intent(out) :: required
+      integer(c_int) :: nspfem_last_error_copy
+    end function
+    function nspfem_status_name(status) bind(c, name="nspfem_status_name")
+      import :: c_ptr, c_int32_t
+      integer(c_int32_t), value :: status
+      type(c_ptr) :: nspfem_status_name
+    end function
+
+    ! --- behaviours ---------------------------------------------------------
+    function nspfem_behaviour_builtin(name, out) bind(c, name="nspfem_behaviour_builtin")
+      import :: c_int, c_char, c_ptr
+      character(kind=c_char), dimension(*), intent(in) :: name
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_behaviour_builtin
+    end function
+    function nspfem_behaviour_load_mfront(library, name, hypothesis, out) &
+        bind(c, name="nspfem_behaviour_load_mfront")
+      import :: c_int, c_char, c_ptr
+      character(kind=c_char), dimension(*), intent(in) :: library, name, hypothesis
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_behaviour_load_mfront
+    end function
+    subroutine nspfem_behaviour_free(behaviour) bind(c, name="nspfem_behaviour_free")
+      import :: c_ptr
+      type(c_ptr), value :: behaviour
+    end subroutine
+    function nspfem_behaviour_name(behaviour, buf, buf_len, required) bind(c, name="nspfem_behaviour_name")
+      import :: c_int, c_char, c_ptr, c_size_t
+      type(c_ptr), value :: behaviour
+      character(kind=c_char), dimension(*), intent(out) :: buf
+      integer(c_size_t), value :: buf_len
+      integer(c_size_t), intent(out) :: required
+      integer(c_int) :: nspfem_behaviour_name
+    end function
+    function nspfem_behaviour_count(behaviour, kind, count) bind(c, name="nspfem_behaviour_count")
+      import :: c_int, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: behaviour
+      integer(c_int32_t), value :: kind
+      integer(c_size_t), intent(out) :: count
+      integer(c_int) :: nspfem_behaviour_count
+    end function
+    function nspfem_behaviour_variable_name(behaviour, kind, index, buf, buf_len, required) &
+        bind(c, name="nspfem_behaviour_variable_name")
+      import :: c_int, c_char, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: behaviour
+      integer(c_int32_t), value :: kind
+      integer(c_size_t), value :: index
+      character(kind=c_char), dimension(*), intent(out) :: buf
+      integer(c_size_t), value :: buf_len
+      integer(c_size_t), intent(out) :: required
+      integer(c_int) :: nspfem_behaviour_variable_name
+    end function
+    function nspfem_behaviour_variable_size(behaviour, kind, index, size) &
+        bind(c, name="nspfem_behaviour_variable_size")
+      import :: c_int, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: behaviour
+      integer(c_int32_t), value :: kind
+      integer(c_size_t), value :: index
+      integer(c_size_t), intent(out) :: size
+      integer(c_int) :: nspfem_behaviour_variable_size
+    end function
+    function nspfem_behaviour_parameter_default(behaviour, index, value) &
+        bind(c, name="nspfem_behaviour_parameter_default")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: behaviour
+      integer(c_size_t), value :: index
+      real(c_double), intent(out) :: value
+      integer(c_int) :: nspfem_behaviour_parameter_default
+    end function
+    function nspfem_behaviour_set_parameter(behaviour, name, value) &
+        bind(c, name="nspfem_behaviour_set_parameter")
+      import :: c_int, c_char, c_ptr, c_double
+      type(c_ptr), value :: behaviour
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), value :: value
+      integer(c_int) :: nspfem_behaviour_set_parameter
+    end function
+
+    ! --- model: creation, materials ----------------------------------------
+    function nspfem_model_new(xy, n_nodes, spacing, alpha, out) bind(c, name="nspfem_model_new")
+      import :: c_int, c_ptr, c_size_t, c_double
+      real(c_double), dimension(*), intent(in) :: xy
+      integer(c_size_t), value :: n_nodes
+      real(c_double), value :: spacing, alpha
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_model_new
+    end function
+    subroutine nspfem_model_free(model) bind(c, name="nspfem_model_free")
+      import :: c_ptr
+      type(c_ptr), value :: model
+    end subroutine
+    function nspfem_model_n_nodes(model, n_nodes) bind(c, name="nspfem_model_n_nodes")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out) :: n_nodes
+      integer(c_int) :: nspfem_model_n_nodes
+    end function
+    function nspfem_model_add_material(model, name, behaviour, density, nodes, n_nodes, &
+        prop_names, prop_values, n_props, group) bind(c, name="nspfem_model_add_material")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      type(c_ptr), value :: behaviour
+      real(c_double), value :: density
+      integer(c_size_t), dimension(*), intent(in) :: nodes
+      integer(c_size_t), value :: n_nodes
+      type(c_ptr), dimension(*), intent(in) :: prop_names
+      real(c_double), dimension(*), intent(in) :: prop_values
+      integer(c_size_t), value :: n_props
+      integer(c_size_t), intent(out) :: group
+      integer(c_int) :: nspfem_model_add_material
+    end function
+    function nspfem_model_add_material_per_node(model, name, behaviour, density, nodes, n_nodes, &
+        prop_names, prop_values, n_props, group) bind(c, name="nspfem_model_add_material_per_node")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      type(c_ptr), value :: behaviour
+      real(c_double), value :: density
+      integer(c_size_t), dimension(*), intent(in) :: nodes
+      integer(c_size_t), value :: n_nodes
+      type(c_ptr), dimension(*), intent(in) :: prop_names
+      real(c_double), dimension(*), intent(in) :: prop_values
+      integer(c_size_t), value :: n_props
+      integer(c_size_t), intent(out) :: group
+      integer(c_int) :: nspfem_model_add_material_per_node
+    end function
+    function nspfem_model_material_index(model, name, group) bind(c, name="nspfem_model_material_index")
+      import :: c_int, c_char, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      integer(c_size_t), intent(out) :: group
+      integer(c_int) :: nspfem_model_material_index
+    end function
+    function nspfem_model_set_external_state(model, group, name, values, n_values) &
+        bind(c, name="nspfem_model_set_external_state")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: group
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), dimension(*), intent(in) :: values
+      integer(c_size_t), value :: n_values
+      integer(c_int) :: nspfem_model_set_external_state
+    end function
+    function nspfem_model_set_internal_state(model, group, name, values, n_values) &
+        bind(c, name="nspfem_model_set_internal_state")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: group
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), dimension(*), intent(in) :: values
+      integer(c_size_t), value :: n_values
+      integer(c_int) :: nspfem_model_set_internal_state
+    end function
+
+    ! --- model: initial and boundary conditions ----------------------------
+    function nspfem_model_set_stress(model, node, sxx, syy, szz, sxy) bind(c, name="nspfem_model_set_stress")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: node
+      real(c_double), value :: sxx, syy, szz, sxy
+      integer(c_int) :: nspfem_model_set_stress
+    end function
+    function nspfem_model_set_geostatic_stress(model, k0, surface_x, surface_y, n_surface) &
+        bind(c, name="nspfem_model_set_geostatic_stress")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), value :: k0
+      real(c_double), dimension(*), intent(in) :: surface_x, surface_y
+      integer(c_size_t), value :: n_surface
+      integer(c_int) :: nspfem_model_set_geostatic_stress
+    end function
+    function nspfem_model_set_gravity(model, gx, gy) bind(c, name="nspfem_model_set_gravity")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), value :: gx, gy
+      integer(c_int) :: nspfem_model_set_gravity
+    end function
+    function nspfem_model_prescribe_velocity(model, nodes, n_nodes, dof, value) &
+        bind(c, name="nspfem_model_prescribe_velocity")
+      import :: c_int, c_ptr, c_size_t, c_double, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_size_t), dimension(*), intent(in) :: nodes
+      integer(c_size_t), value :: n_nodes
+      integer(c_int32_t), value :: dof
+      real(c_double), value :: value
+      integer(c_int) :: nspfem_model_prescribe_velocity
+    end function
+    function nspfem_model_release_velocity(model, nodes, n_nodes, dof) &
+        bind(c, name="nspfem_model_release_velocity")
+      import :: c_int, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_size_t), dimension(*), intent(in) :: nodes
+      integer(c_size_t), value :: n_nodes
+      integer(c_int32_t), value :: dof
+      integer(c_int) :: nspfem_model_release_velocity
+    end function
+    function nspfem_model_set_external_force(model, node, fx, fy) bind(c, name="nspfem_model_set_external_force")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: node
+      real(c_double), value :: fx, fy
+      integer(c_int) :: nspfem_model_set_external_force
+    end function
+    function nspfem_model_set_velocity(model, node, vx, vy) bind(c, name="nspfem_model_set_velocity")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: node
+      real(c_double), value :: vx, vy
+      integer(c_int) :: nspfem_model_set_velocity
+    end function
+    function nspfem_model_set_velocities(model, v, n_values) bind(c, name="nspfem_model_set_velocities")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(in) :: v
+      integer(c_size_t), value :: n_values
+      integer(c_int) :: nspfem_model_set_velocities
+    end function
+    function nspfem_model_set_time_step_control(model, cfl, dt_max) &
+        bind(c, name="nspfem_model_set_time_step_control")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), value :: cfl, dt_max
+      integer(c_int) :: nspfem_model_set_time_step_control
+    end function
+
+    ! --- model: stepping ----------------------------------------------------
+    function nspfem_model_prepare(model) bind(c, name="nspfem_model_prepare")
+      import :: c_int, c_ptr
+      type(c_ptr), value :: model
+      integer(c_int) :: nspfem_model_prepare
+    end function
+    function nspfem_model_step(model, info) bind(c, name="nspfem_model_step")
+      import :: c_int, c_ptr, nspfem_step_info
+      type(c_ptr), value :: model
+      type(nspfem_step_info), intent(out) :: info
+      integer(c_int) :: nspfem_model_step
+    end function
+    function nspfem_model_advance_to(model, t_end, steps) bind(c, name="nspfem_model_advance_to")
+      import :: c_int, c_ptr, c_double, c_int64_t
+      type(c_ptr), value :: model
+      real(c_double), value :: t_end
+      integer(c_int64_t), intent(out) :: steps
+      integer(c_int) :: nspfem_model_advance_to
+    end function
+    function nspfem_model_time(model, time) bind(c, name="nspfem_model_time")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), intent(out) :: time
+      integer(c_int) :: nspfem_model_time
+    end function
+    function nspfem_model_dt(model, dt) bind(c, name="nspfem_model_dt")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), intent(out) :: dt
+      integer(c_int) :: nspfem_model_dt
+    end function
+    function nspfem_model_steps(model, steps) bind(c, name="nspfem_model_steps")
+      import :: c_int, c_ptr, c_int64_t
+      type(c_ptr), value :: model
+      integer(c_int64_t), intent(out) :: steps
+      integer(c_int) :: nspfem_model_steps
+    end function
+
+    ! --- model: nodal fields (out has exactly len elements) -----------------
+    function nspfem_model_get_positions(model, out, len) bind(c, name="nspfem_model_get_positions")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_positions
+    end function
+    function nspfem_model_get_initial_positions(model, out, len) bind(c, name="nspfem_model_get_initial_positions")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_initial_positions
+    end function
+    function nspfem_model_get_displacements(model, out, len) bind(c, name="nspfem_model_get_displacements")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_displacements
+    end function
+    function nspfem_model_get_velocities(model, out, len) bind(c, name="nspfem_model_get_velocities")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_velocities
+    end function
+    function nspfem_model_get_accelerations(model, out, len) bind(c, name="nspfem_model_get_accelerations")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_accelerations
+    end function
+    function nspfem_model_get_stresses(model, out, len) bind(c, name="nspfem_model_get_stresses")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_stresses
+    end function
+    function nspfem_model_get_strains(model, out, len) bind(c, name="nspfem_model_get_strains")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_strains
+    end function
+    function nspfem_model_internal_state_size(model, name, size) bind(c, name="nspfem_model_internal_state_size")
+      import :: c_int, c_char, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      integer(c_size_t), intent(out) :: size
+      integer(c_int) :: nspfem_model_internal_state_size
+    end function
+    function nspfem_model_get_internal_state(model, name, out, len) bind(c, name="nspfem_model_get_internal_state")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_internal_state
+    end function
+    function nspfem_model_get_masses(model, out, len) bind(c, name="nspfem_model_get_masses")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_masses
+    end function
+    function nspfem_model_get_nodal_areas(model, out, len) bind(c, name="nspfem_model_get_nodal_areas")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_nodal_areas
+    end function
+    function nspfem_model_get_boundary_flags(model, out, len) bind(c, name="nspfem_model_get_boundary_flags")
+      import :: c_int, c_ptr, c_size_t, c_int8_t
+      type(c_ptr), value :: model
+      integer(c_int8_t), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_boundary_flags
+    end function
+    function nspfem_model_get_prescribed_flags(model, out, len) bind(c, name="nspfem_model_get_prescribed_flags")
+      import :: c_int, c_ptr, c_size_t, c_int8_t
+      type(c_ptr), value :: model
+      integer(c_int8_t), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_prescribed_flags
+    end function
+    function nspfem_model_n_triangles(model, n_triangles) bind(c, name="nspfem_model_n_triangles")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out) :: n_triangles
+      integer(c_int) :: nspfem_model_n_triangles
+    end function
+    function nspfem_model_get_triangles(model, out, len) bind(c, name="nspfem_model_get_triangles")
+      import :: c_int, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_int32_t), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_triangles
+    end function
+
+    function nspfem_strlen(s) bind(c, name="strlen")
+      import :: c_ptr, c_size_t
+      type(c_ptr), value :: s
+      integer(c_size_t) :: nspfem_strlen
+    end function
+  end interface
+
+contains
+
+  ! A NUL-terminated copy of s (trailing blanks removed), to pass as a name.
+  function nspfem_c_string(s) result(c)
+    character(len=*), intent(in) :: s
+    character(kind=c_char, len=:), allocatable :: c
+    c = trim(s) // c_null_char
+  end function
+
+  ! A Fortran copy of a NUL-terminated C string owned by the library.
+  function nspfem_f_string(p) result(s)
+    type(c_ptr), intent(in) :: p
+    character(len=:), allocatable :: s
+    character(kind=c_char), pointer :: chars(:)
+    integer(c_size_t) :: n, i
+    if (.not. c_associated(p)) then
+      s = ""
+      return
+    end if
+    n = nspfem_strlen(p)
+    call c_f_pointer(p, chars, [n])
+    allocate(character(len=n) :: s)
+    do i = 1, n
+      s(i:i) = chars(i)
+    end do
+  end function
+
+  ! The message of the last failed call on this thread.
+  function nspfem_last_error_message() result(s)
+    character(len=:), allocatable :: s
+    s = nspfem_f_string(nspfem_last_error())
+  end function
+
+  ! Name of variable index (0-based) of the given kind of a behaviour.
+  function nspfem_behaviour_variable_name_f(behaviour, kind, index, status) result(s)
+    type(c_ptr), intent(in) :: behaviour
+    integer(c_int32_t), intent(in) :: kind
+    integer(c_size_t), intent(in) :: index
+    integer(c_int), intent(out) :: status
+    character(len=:), allocatable :: s
+    character(kind=c_char) :: buf(256)
+    integer(c_size_t) :: need, i
+    s = ""
+    status = nspfem_behaviour_variable_name(behaviour, kind, index, buf, 256_c_size_t, need)
+    if (status /= NSPFEM_STATUS_OK) return
+    allocate(character(len=need - 1) :: s)
+    do i = 1, need - 1
+      s(i:i) = buf(i)
+    end do
+  end function
+end module nspfem
