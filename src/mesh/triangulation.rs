@@ -18,6 +18,10 @@ impl HasPosition for NodeVertex {
     }
 }
 
+/// Hysteresis of [`delaunay`]: the tolerance (radians) and whether the
+/// previous mesh had the edge between two nodes.
+pub(crate) type KeepEdge<'a> = (f64, &'a dyn Fn(u32, u32) -> bool);
+
 /// Delaunay triangles of `x` (counter-clockwise node indices) into `out`.
 ///
 /// spade merges coincident points: a node that coincides with another one is
@@ -32,7 +36,7 @@ impl HasPosition for NodeVertex {
 pub(crate) fn delaunay(
     x: &[[f64; 2]],
     out: &mut Vec<[u32; 3]>,
-    keep_edge: Option<(f64, &dyn Fn(u32, u32) -> bool)>,
+    keep_edge: Option<KeepEdge<'_>>,
 ) -> Result<usize> {
     let vertices: Vec<NodeVertex> = x
         .iter()
@@ -63,7 +67,10 @@ pub(crate) fn delaunay(
         let (Some(f1), Some(f2)) = (f1.as_inner(), f2.as_inner()) else {
             continue;
         };
-        let (k1, k2) = (slot[f1.fix().index()] as usize, slot[f2.fix().index()] as usize);
+        let (k1, k2) = (
+            slot[f1.fix().index()] as usize,
+            slot[f2.fix().index()] as usize,
+        );
         if flipped[k1] || flipped[k2] {
             continue;
         }
@@ -80,7 +87,9 @@ pub(crate) fn delaunay(
         // Quad a → dd → b → c (counter-clockwise); diagonal c–dd.
         let t1 = [a, dd, c];
         let t2 = [dd, b, c];
-        if orient(p(t1[0]), p(t1[1]), p(t1[2])) <= 0.0 || orient(p(t2[0]), p(t2[1]), p(t2[2])) <= 0.0 {
+        if orient(p(t1[0]), p(t1[1]), p(t1[2])) <= 0.0
+            || orient(p(t2[0]), p(t2[1]), p(t2[2])) <= 0.0
+        {
             continue;
         }
         out[k1] = t1;
@@ -96,7 +105,9 @@ pub(crate) fn delaunay(
 fn angle(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let u = [a[0] - o[0], a[1] - o[1]];
     let v = [b[0] - o[0], b[1] - o[1]];
-    (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1])
+    (u[0] * v[1] - u[1] * v[0])
+        .abs()
+        .atan2(u[0] * v[0] + u[1] * v[1])
 }
 
 fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
