@@ -233,7 +233,12 @@ fn reference_exe() -> Option<&'static Path> {
             if required() {
                 panic!("CGAL reference unavailable ({why}) but CI/NSPFEM_REQUIRE_CGAL is set");
             }
-            eprintln!("skipped: {why}; the CGAL comparison did not run");
+            // Written to the raw stderr handle so that the test harness's
+            // output capture does not hide it.
+            let _ = writeln!(
+                std::io::stderr(),
+                "skipped: {why}; the CGAL comparison did not run"
+            );
             None
         }
     }
