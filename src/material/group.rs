@@ -315,6 +315,11 @@ impl MaterialGroup {
                 b[k] = a[k] + d[k];
             }
         }
+        self.integrate_s1(dt)
+    }
+
+    /// Integrates from `s0` to the gradients already in `s1`.
+    fn integrate_s1(&mut self, dt: f64) -> Result<(), PointFailure> {
         // Behaviours read s0 and write s1; start s1 from s0 so that a
         // behaviour that leaves a variable untouched keeps its value.
         self.s1.isv.copy_from_slice(&self.s0.isv);
@@ -365,6 +370,27 @@ impl MaterialGroup {
             w += area[node] * d;
         }
         w
+    }
+
+    /// Sets the start-of-step gradients, stress and internal state variables
+    /// of group node `i` (used by the mesh optimisation's field transfer).
+    pub(crate) fn set_point_state(&mut self, i: usize, gradients: &[f64], stress: &[f64], isv: &[f64]) {
+        let (g, n) = (self.sizes.gradients, self.sizes.isv);
+        self.s0.gradients[i * g..(i + 1) * g].copy_from_slice(gradients);
+        self.s0.stress[i * g..(i + 1) * g].copy_from_slice(stress);
+        self.s0.isv[i * n..(i + 1) * n].copy_from_slice(isv);
+    }
+
+    /// Re-integrates the stress at every node with a zero strain increment
+    /// over `dt` from the current `s0` (after the mesh optimisation has
+    /// interpolated strains and internal state variables), and makes the
+    /// result the new `s0`.
+    pub(crate) fn reintegrate(&mut self, dt: f64) -> Result<(), PointFailure> {
+        self.s1.gradients.copy_from_slice(&self.s0.gradients);
+        self.integrate_s1(dt)?;
+        std::mem::swap(&mut self.s0.stress, &mut self.s1.stress);
+        std::mem::swap(&mut self.s0.isv, &mut self.s1.isv);
+        Ok(())
     }
 
     /// Makes the end-of-step state the start of the next step.

@@ -7,8 +7,10 @@
 //! complete. A behaviour failure is retried with a smaller time step.
 
 pub mod contact;
+mod optimise;
 mod timing;
 
+pub use optimise::{OptimisationOptions, OptimisationReport};
 pub use timing::PhaseTimes;
 
 use std::sync::Arc;
@@ -103,6 +105,10 @@ pub struct Model {
     internal_work: f64,
     times: PhaseTimes,
     scratch: Scratch,
+    optimisation: OptimisationOptions,
+    optimisations: u64,
+    optimisation_failures: u64,
+    last_optimisation_step: u64,
     rigid_bodies: contact::RigidBodies,
 }
 
@@ -182,6 +188,10 @@ impl Model {
             internal_work: 0.0,
             times: PhaseTimes::default(),
             scratch: Scratch::default(),
+            optimisation: OptimisationOptions::default(),
+            optimisations: 0,
+            optimisation_failures: 0,
+            last_optimisation_step: 0,
             rigid_bodies: contact::RigidBodies::default(),
         })
     }
@@ -585,6 +595,7 @@ impl Model {
             }
         }
         self.commit(dt);
+        self.maybe_optimise();
         Ok(StepInfo {
             dt,
             time: self.time,

@@ -1,0 +1,328 @@
+//! Mesh optimisation (method.md, "Mesh optimisation"): centroidal patch
+//! triangulation (CPT) smoothing of the interior nodes, then linear
+//! (barycentric) transfer of every nodal field from the old triangulation to
+//! the new positions, and re-integration of the stress.
+//!
+//! Masses stay attached to their nodes (constant per node), so the total mass
+//! is conserved exactly.
+
+use super::Model;
+use crate::error::{Error, Result};
+use crate::mesh::{signed_area, Mesh};
+
+/// Settings of the mesh optimisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimisationOptions {
+    /// Optimise automatically when `Δt < Δt₀ / trigger_ratio` (0: never).
+    pub trigger_ratio: f64,
+    /// Relaxation ω of the fixed-point iterations.
+    pub omega: f64,
+    /// Largest number of fixed-point iterations.
+    pub max_iterations: u32,
+    /// Stop when no node moves more than `tolerance · h` in an iteration.
+    pub tolerance: f64,
+    /// Fewest steps between two automatic optimisations.
+    pub min_steps_between: u64,
+}
+
+impl Default for OptimisationOptions {
+    fn default() -> Self {
+        OptimisationOptions {
+            trigger_ratio: 10.0,
+            omega: 0.8,
+            max_iterations: 20,
+            tolerance: 1e-3,
+            min_steps_between: 50,
+        }
+    }
+}
+
+impl OptimisationOptions {
+    pub(crate) fn check(&self) -> Result<()> {
+        if !(self.trigger_ratio.is_finite() && self.trigger_ratio >= 0.0) {
+            return Err(Error::invalid(format!(
+                "optimisation trigger ratio must be >= 0 (0: never), got {}",
+                self.trigger_ratio
+            )));
+        }
+        if !(self.omega > 0.0 && self.omega <= 1.0) {
+            return Err(Error::invalid(format!(
+                "optimisation omega must be in (0, 1], got {}",
+                self.omega
+            )));
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return Err(Error::invalid(format!(
+                "optimisation tolerance must be positive, got {}",
+                self.tolerance
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// What one optimisation did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimisationReport {
+    /// Fixed-point iterations run.
+    pub iterations: u32,
+    /// Largest node movement, m.
+    pub max_move: f64,
+    /// Nodes whose new position lay outside the old triangulation (they kept
+    /// their values).
+    pub outside: usize,
+    /// Smallest altitude before and after, m.
+    pub h_min_before: f64,
+    /// Smallest altitude after, m.
+    pub h_min_after: f64,
+}
+
+/// Signed area of `t` with node `j` at `pj`.
+fn area_with(x: &[[f64; 2]], t: &[u32; 3], j: usize, pj: [f64; 2]) -> f64 {
+    let p = |v: u32| if v as usize == j { pj } else { x[v as usize] };
+    let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+}
+
+/// Barycentric coordinates of `p` in triangle `t` of positions `x`.
+fn barycentric(x: &[[f64; 2]], t: &[u32; 3], p: [f64; 2]) -> [f64; 3] {
+    let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
+    let det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+    let l1 = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det;
+    let l2 = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det;
+    [1.0 - l1 - l2, l1, l2]
+}
+
+/// The old triangle containing `p`, searched among the triangles of node `j`
+/// and of its patch neighbours.
+fn locate(mesh: &Mesh, x: &[[f64; 2]], j: usize, p: [f64; 2]) -> Option<(u32, [f64; 3])> {
+    const EPS: f64 = -1e-10;
+    let test = |k: u32| {
+        let l = barycentric(x, &mesh.triangles()[k as usize], p);
+        (l.iter().all(|&v| v >= EPS)).then_some((k, l))
+    };
+    if let Some(r) = mesh.triangles_of(j).iter().find_map(|&k| test(k)) {
+        return Some(r);
+    }
+    let (nb, _) = mesh.patch(j);
+    nb.iter()
+        .find_map(|&i| mesh.triangles_of(i as usize).iter().find_map(|&k| test(k)))
+}
+
+impl Model {
+    /// Settings of the mesh optimisation.
+    pub fn optimisation_options(&self) -> &OptimisationOptions {
+        &self.optimisation
+    }
+
+    /// Changes the settings of the mesh optimisation.
+    pub fn set_optimisation_options(&mut self, o: OptimisationOptions) -> Result<()> {
+        o.check()?;
+        self.optimisation = o;
+        Ok(())
+    }
+
+    /// Automatic optimisations that failed (and were rolled back; the run
+    /// went on with the unoptimised mesh).
+    pub fn optimisation_failures(&self) -> u64 {
+        self.optimisation_failures
+    }
+
+    /// Runs the automatic optimisation when its trigger is met.
+    pub(crate) fn maybe_optimise(&mut self) {
+        let o = self.optimisation;
+        if o.trigger_ratio > 0.0
+            && self.dt < self.dt0 / o.trigger_ratio
+            && self.steps >= self.last_optimisation_step + o.min_steps_between
+        {
+            self.last_optimisation_step = self.steps;
+            if self.optimise_mesh().is_err() {
+                self.optimisation_failures += 1;
+            }
+        }
+    }
+
+    /// How many times the mesh was optimised.
+    pub fn optimisations(&self) -> u64 {
+        self.optimisations
+    }
+
+    /// Optimises the mesh now: CPT smoothing of the interior nodes, transfer
+    /// of the nodal fields, re-integration of the stress, new mesh and time
+    /// step. On failure the model is as before.
+    pub fn optimise_mesh(&mut self) -> Result<OptimisationReport> {
+        self.prepare()?;
+        let o = self.optimisation;
+        let n = self.x.len();
+        let old_x = self.x.clone();
+        let mesh = &self.mesh;
+        let tris = mesh.triangles();
+        let movable: Vec<bool> = (0..n)
+            .map(|j| {
+                !mesh.boundary()[j]
+                    && !mesh.is_isolated(j)
+                    && !self.prescribed[j][0]
+                    && !self.prescribed[j][1]
+            })
+            .collect();
+        // CPT fixed-point iterations (Jacobi, on the old connectivity).
+        let mut x = old_x.clone();
+        let mut next = x.clone();
+        let mut iterations = 0;
+        let mut max_move: f64 = 0.0;
+        for _ in 0..o.max_iterations {
+            iterations += 1;
+            let mut step_max: f64 = 0.0;
+            for j in 0..n {
+                if !movable[j] {
+                    continue;
+                }
+                let (mut sa, mut cx, mut cy) = (0.0, 0.0, 0.0);
+                for &k in mesh.triangles_of(j) {
+                    let t = &tris[k as usize];
+                    let a = signed_area(&x, t);
+                    let c = t.iter().fold([0.0, 0.0], |c, &v| {
+                        [c[0] + x[v as usize][0] / 3.0, c[1] + x[v as usize][1] / 3.0]
+                    });
+                    sa += a;
+                    cx += a * c[0];
+                    cy += a * c[1];
+                }
+                if sa <= 0.0 {
+                    continue;
+                }
+                let target = [cx / sa, cy / sa];
+                let cand = [
+                    x[j][0] + o.omega * (target[0] - x[j][0]),
+                    x[j][1] + o.omega * (target[1] - x[j][1]),
+                ];
+                next[j] = cand;
+            }
+            // Refuse moves that would invert a triangle of the patch.
+            for j in 0..n {
+                if !movable[j] || next[j] == x[j] {
+                    continue;
+                }
+                let pj = next[j];
+                let ok = mesh
+                    .triangles_of(j)
+                    .iter()
+                    .all(|&k| area_with(&x, &tris[k as usize], j, pj) > 0.0);
+                if !ok {
+                    next[j] = x[j];
+                }
+            }
+            for j in 0..n {
+                let d = ((next[j][0] - x[j][0]).powi(2) + (next[j][1] - x[j][1]).powi(2)).sqrt();
+                step_max = step_max.max(d);
+            }
+            std::mem::swap(&mut x, &mut next);
+            next.copy_from_slice(&x);
+            max_move = max_move.max(step_max);
+            if step_max < o.tolerance * self.spacing {
+                break;
+            }
+        }
+        for j in 0..n {
+            let d = ((x[j][0] - old_x[j][0]).powi(2) + (x[j][1] - old_x[j][1]).powi(2)).sqrt();
+            max_move = max_move.max(d);
+        }
+        // Transfer of the nodal fields (on the old triangulation).
+        let backup_groups = self.groups.clone();
+        let (old_u, old_v, old_a) = (self.u.clone(), self.v.clone(), self.a.clone());
+        let mut outside = 0;
+        let interp2 = |f: &[[f64; 2]], t: &[u32; 3], l: &[f64; 3]| -> [f64; 2] {
+            let mut r = [0.0; 2];
+            for (v, w) in t.iter().zip(l) {
+                r[0] += w * f[*v as usize][0];
+                r[1] += w * f[*v as usize][1];
+            }
+            r
+        };
+        let mut grad = Vec::new();
+        let mut stress = Vec::new();
+        let mut isv = Vec::new();
+        for j in 0..n {
+            if x[j] == old_x[j] {
+                continue;
+            }
+            let Some((k, l)) = locate(&self.mesh, &old_x, j, x[j]) else {
+                outside += 1;
+                x[j] = old_x[j];
+                continue;
+            };
+            let t = self.mesh.triangles()[k as usize];
+            for d in 0..2 {
+                if !self.prescribed[j][d] {
+                    self.v[j][d] = interp2(&old_v, &t, &l)[d];
+                    self.a[j][d] = interp2(&old_a, &t, &l)[d];
+                }
+            }
+            self.u[j] = interp2(&old_u, &t, &l);
+            // Material state: interpolated only within one material.
+            let (g, i) = self.node_group[j];
+            let same = t.iter().all(|&v| self.node_group[v as usize].0 == g);
+            if !same {
+                continue;
+            }
+            let grp = &backup_groups[g as usize];
+            let sz = grp.sizes();
+            grad.clear();
+            grad.resize(sz.gradients, 0.0);
+            stress.clear();
+            stress.resize(sz.gradients, 0.0);
+            isv.clear();
+            isv.resize(sz.isv, 0.0);
+            for (v, w) in t.iter().zip(&l) {
+                let li = self.node_group[*v as usize].1 as usize;
+                for (a, b) in grad.iter_mut().zip(grp.strain(li)) {
+                    *a += w * b;
+                }
+                for (a, b) in stress.iter_mut().zip(grp.stress(li)) {
+                    *a += w * b;
+                }
+                for (a, b) in isv.iter_mut().zip(grp.internal_state(li)) {
+                    *a += w * b;
+                }
+            }
+            self.groups[g as usize].set_point_state(i as usize, &grad, &stress, &isv);
+        }
+        // Re-integration of the stress and the new mesh.
+        let restore = |m: &mut Model, e: Error| -> Error {
+            m.groups = backup_groups.clone();
+            m.u = old_u.clone();
+            m.v = old_v.clone();
+            m.a = old_a.clone();
+            e
+        };
+        let dt = self.dt;
+        for gi in 0..self.groups.len() {
+            if let Err(f) = self.groups[gi].reintegrate(dt) {
+                let g = &self.groups[gi];
+                let e = Error::Integration {
+                    behaviour: g.behaviour().info().name.clone(),
+                    node: g.nodes()[f.point],
+                    time: self.time,
+                    dt,
+                    message: format!("re-integration after the mesh optimisation: {}", f.message),
+                };
+                return Err(restore(self, e));
+            }
+        }
+        let h_before = self.mesh.h_min();
+        if let Err(e) = self.mesh_next.rebuild(&x, self.spacing, self.alpha) {
+            return Err(restore(self, e));
+        }
+        std::mem::swap(&mut self.mesh, &mut self.mesh_next);
+        self.x = x;
+        self.optimisations += 1;
+        self.dt = self.cfl_dt(&self.mesh);
+        Ok(OptimisationReport {
+            iterations,
+            max_move,
+            outside,
+            h_min_before: h_before,
+            h_min_after: self.mesh.h_min(),
+        })
+    }
+}
