@@ -80,6 +80,28 @@ fn cpp_host_built_with_find_package_matches_rust_api() {
     assert!(!o.status.success(), "find_package(nspfem 9.0) accepted 0.x");
 }
 
+#[test]
+fn cpp_host_with_an_mfront_behaviour_matches_rust_api() {
+    let Some(lib) = ogs_lib() else { return };
+    let prefix = install("ffi_pkg_cpp_mfront");
+    let bar = build_cpp(&prefix);
+    let name = "StandardElasticityBrick";
+    let o = run(Command::new(&bar).arg(&lib).arg(name));
+    let b = nspfem::material::mfront::load_behaviour(&lib, name, "PlaneStrain").unwrap();
+    let r = rust_history(b, &BAR_PROPS, 4.0);
+    let c = parse_history(&o.stdout);
+    let d = max_diff(&c, &r);
+    println!(
+        "C++ (find_package, MFront {name}) vs Rust: {} rows, max |diff| = {d:e}",
+        c.len()
+    );
+    assert!(d <= 1e-12, "C++ and Rust differ by {d}");
+    // It is the same bar as with the built-in law (to the MFront precision).
+    let e = max_diff(&c, &rust_elastic_history(4.0));
+    println!("MFront {name} vs built-in elastic: max |diff| = {e:e}");
+    assert!(e < 1e-6, "MFront and built-in elastic bars differ by {e}");
+}
+
 fn pkg_config(prefix: &Path, args: &[&str]) -> Vec<String> {
     let o = run(Command::new("pkg-config")
         .env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig"))
@@ -135,7 +157,7 @@ fn fortran_module_binds_every_function_of_the_header() {
         {
             continue;
         }
-        let Some(name) = head.split(|c: char| c == ' ' || c == '*').next_back() else {
+        let Some(name) = head.split([' ', '*']).next_back() else {
             continue;
         };
         if !name.starts_with("nspfem_") {

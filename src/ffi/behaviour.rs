@@ -132,11 +132,11 @@ pub extern "C" fn nspfem_behaviour_load_mfront(
 }
 
 fn load_mfront(library: &str, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>, Failure> {
-    let _ = (name, hypothesis);
-    Err(Failure::new(
-        nspfem_status::Library,
-        format!("library `{library}`: MFront behaviours are not available in this build yet"),
-    ))
+    Ok(crate::material::mfront::load_behaviour(
+        std::path::Path::new(library),
+        name,
+        hypothesis,
+    )?)
 }
 
 /// Frees a behaviour handle. NULL is a no-op. Models that use the behaviour
