@@ -71,6 +71,15 @@ pub struct Scenario {
     /// Analytic references of probes, as expressions of `t`.
     #[serde(default)]
     pub reference: BTreeMap<String, String>,
+    /// Extra outputs.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// Example-specific figures for `summary.json`.
+    #[serde(default)]
+    pub analysis: Option<AnalysisSpec>,
+    /// Mesh optimisation.
+    #[serde(default)]
+    pub optimisation: Option<OptimisationSpec>,
     /// Directory of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -183,6 +192,60 @@ pub enum NodeSetSpec {
     One(NodeBox),
     /// A union of boxes.
     Union(Vec<NodeBox>),
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Add `min_altitude` (m), `min_angle_deg` and `fraction_below_15deg`
+    /// columns to `history.csv`.
+    #[serde(default)]
+    pub mesh_quality: bool,
+    /// Times (s) of PNG snapshots of the deformed mesh.
+    #[serde(default)]
+    pub snapshots: Vec<f64>,
+    /// Field that colours the snapshots (a probe quantity, default
+    /// `equivalent_plastic_strain`).
+    #[serde(default)]
+    pub snapshot_field: Option<String>,
+}
+
+/// `[analysis]`: figures computed at the end of a run.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AnalysisSpec {
+    /// A slope failure: runout, retrogression, peak front velocity and
+    /// kinetic energy.
+    Slope {
+        /// x of the original toe, m.
+        toe_x: f64,
+        /// Height of the original crest (top surface), m.
+        top_y: f64,
+        /// The crest of the failed slope is the first x (from the back) where
+        /// the top surface has dropped more than this below `top_y`, m.
+        #[serde(default = "default_crest_drop")]
+        crest_drop: f64,
+    },
+}
+
+fn default_crest_drop() -> f64 {
+    0.5
+}
+
+/// `[optimisation]`: the CPT mesh optimisation.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimisationSpec {
+    /// Optimise when `Δt < Δt₀ / trigger_ratio` (0: never; default 10).
+    #[serde(default)]
+    pub trigger_ratio: Option<f64>,
+    /// Relaxation ω (default 0.8).
+    #[serde(default)]
+    pub omega: Option<f64>,
+    /// Largest number of fixed-point iterations (default 20).
+    #[serde(default)]
+    pub max_iterations: Option<u32>,
 }
 
 /// One `[[materials]]` entry.
@@ -580,6 +643,21 @@ impl Scenario {
         model
             .set_options(opts)
             .map_err(|e| self.err(format!("[time]: {e}")))?;
+        if let Some(o) = &self.optimisation {
+            let mut oo = *model.optimisation_options();
+            if let Some(v) = o.trigger_ratio {
+                oo.trigger_ratio = v;
+            }
+            if let Some(v) = o.omega {
+                oo.omega = v;
+            }
+            if let Some(v) = o.max_iterations {
+                oo.max_iterations = v;
+            }
+            model
+                .set_optimisation_options(oo)
+                .map_err(|e| self.err(format!("[optimisation]: {e}")))?;
+        }
         for m in &self.materials {
             let b = self.behaviour(m)?;
             for (p, v) in &m.parameters {
