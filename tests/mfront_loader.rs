@@ -570,3 +570,44 @@ fn bad_input_gives_clear_errors_and_the_process_stays_usable() {
     );
     assert!((s[0] - 1.346153846e6).abs() < 1e-3);
 }
+
+#[test]
+fn every_behaviour_of_the_library_loads_or_says_why_not() {
+    let Some(lib) = ogs_lib() else { return };
+    let all = list_behaviours(&lib).unwrap();
+    assert!(all.len() >= 20, "{all:?}");
+    let mut loaded = 0;
+    for b in &all {
+        for h in ["PlaneStrain", "Axisymmetrical", "PlaneStress"] {
+            match MFrontBehaviour::load(&lib, b, h) {
+                Ok(m) => {
+                    loaded += 1;
+                    let i = m.info();
+                    assert_eq!(i.external_state_variables[0].name, "Temperature");
+                    assert!(m.metadata().tangent_operator_size() >= 16);
+                    if h == "PlaneStrain" {
+                        println!(
+                            "{b}: {} material properties [{}], {} internal state variables",
+                            i.material_properties.len(),
+                            i.material_properties
+                                .iter()
+                                .map(|v| v.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                            i.internal_state_variables.len()
+                        );
+                    }
+                }
+                Err(e) => {
+                    let msg = e.to_string();
+                    println!("{b} ({h}): {msg}");
+                    assert!(msg.contains(b.as_str()), "{msg}");
+                }
+            }
+        }
+    }
+    assert!(
+        loaded >= 30,
+        "only {loaded} behaviour/hypothesis pairs loaded"
+    );
+}

@@ -416,7 +416,9 @@ pub(crate) fn integrate_points(
             rdt: 1.0,
         });
     }
+    // No tangent unless the caller gave an array for it.
     let k_request = match tangent {
+        _ if !want_k => 0.0,
         Tangent::None => 0.0,
         Tangent::Elastic => 1.0,
         Tangent::Consistent => 4.0,
