@@ -579,6 +579,16 @@ fn mesh_matches_cgal_on_random_clouds_of_100_10k_100k_points() {
         let rep2 = compare(exe, "random_10k_hole_alpha1", &x, h, 1.0);
         assert!(rep2.removed > rep.removed, "{rep2:?}");
     }
+    // 10^4 uniform random points (no minimum distance): slivers, large empty
+    // circles inside (the filter also opens interior holes), isolated nodes.
+    {
+        let mut rng = SplitMix64(5);
+        let x: Vec<[f64; 2]> = (0..10_000)
+            .map(|_| [rng.range(0.0, 1.0), rng.range(0.0, 1.0)])
+            .collect();
+        let rep = compare(exe, "uniform_10k", &x, 0.01, 1.5);
+        assert!(rep.removed > 0, "the alpha filter removed nothing: {rep:?}");
+    }
     // 10^5: a rectangle 2 × 0.5 m with a rectangular notch on top.
     {
         let inside = |p: [f64; 2]| !(p[0] > 0.8 && p[0] < 1.2 && p[1] > 0.3);
