@@ -5,6 +5,7 @@ pub mod history;
 pub mod nodes;
 pub mod run;
 pub mod scenario;
+pub mod snapshot;
 pub mod vtk;
 
 pub use run::{run_scenario, RunOptions, RunResult};

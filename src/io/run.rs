@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Map, Value};
 
 use super::history::{plot_history, History};
-use super::scenario::{Expression, ProbeSpec, Scenario};
+use super::scenario::{AnalysisSpec, Expression, ProbeSpec, Scenario};
 use super::vtk::VtkSeries;
 use crate::error::{Error, Result};
 use crate::solver::Model;
@@ -26,6 +26,7 @@ pub struct Probe {
 #[derive(Debug, Clone, Copy)]
 enum Quantity {
     Node(fn(&Model, usize) -> f64),
+    FrontSpeed,
     KineticEnergy,
     InternalWork,
 }
@@ -95,6 +96,9 @@ fn node_quantity(q: &str) -> Option<fn(&Model, usize) -> f64> {
 pub fn unit_of(q: &str) -> &'static str {
     match q {
         "kinetic_energy" | "internal_work" => "J/m",
+        "front_speed" => "m/s",
+        "min_altitude" => "m",
+        "min_angle_deg" => "°",
         _ => NODE_QUANTITIES
             .iter()
             .find(|(n, _)| *n == q)
@@ -112,9 +116,10 @@ impl Probe {
         let quantity = match spec.quantity.as_str() {
             "kinetic_energy" => Quantity::KineticEnergy,
             "internal_work" => Quantity::InternalWork,
+            "front_speed" => Quantity::FrontSpeed,
             q => Quantity::Node(node_quantity(q).ok_or_else(|| {
                 bad(format!(
-                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, {}",
+                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, {}",
                     NODE_QUANTITIES.map(|q| q.0).join(", ")
                 ))
             })?),
@@ -144,6 +149,18 @@ impl Probe {
         match self.quantity {
             Quantity::KineticEnergy => m.kinetic_energy(),
             Quantity::InternalWork => m.internal_work(),
+            Quantity::FrontSpeed => {
+                // Speed of the headmost node (largest x) of the set.
+                let x = m.positions();
+                let j = self
+                    .nodes
+                    .iter()
+                    .copied()
+                    .max_by(|&a, &b| x[a][0].total_cmp(&x[b][0]))
+                    .expect("node sets are not empty");
+                let v = m.velocities()[j];
+                (v[0] * v[0] + v[1] * v[1]).sqrt()
+            }
             Quantity::Node(f) => {
                 let it = self.nodes.iter().map(|&j| f(m, j));
                 match self.reduce {
@@ -155,6 +172,32 @@ impl Probe {
             }
         }
     }
+}
+
+/// Position and speed of the headmost node (largest x), m and m/s.
+pub fn front(m: &Model) -> (f64, f64) {
+    let x = m.positions();
+    let j = (0..x.len())
+        .max_by(|&a, &b| x[a][0].total_cmp(&x[b][0]))
+        .expect("a model has nodes");
+    let v = m.velocities()[j];
+    (x[j][0], (v[0] * v[0] + v[1] * v[1]).sqrt())
+}
+
+/// The crest of a slope: the smallest x where the top surface (the highest
+/// node in bins of width `h`) lies more than `drop` below `top_y`.
+pub fn crest_x(x: &[[f64; 2]], h: f64, top_y: f64, drop: f64) -> Option<f64> {
+    let x_min = x.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let x_max = x.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    let nb = (((x_max - x_min) / h).floor() as usize) + 1;
+    let mut top = vec![f64::NEG_INFINITY; nb];
+    for p in x {
+        let b = (((p[0] - x_min) / h).floor() as usize).min(nb - 1);
+        top[b] = top[b].max(p[1]);
+    }
+    top.iter()
+        .position(|&y| y > f64::NEG_INFINITY && y < top_y - drop)
+        .map(|b| x_min + (b as f64 + 0.5) * h)
 }
 
 /// Options of [`run_scenario`].
@@ -209,21 +252,35 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     for (k, _) in &refs {
         columns.push(format!("{}_ref", probes[*k].name));
     }
+    if s.output.mesh_quality {
+        for c in ["min_altitude", "min_angle_deg", "fraction_below_15deg"] {
+            columns.push(c.to_string());
+        }
+    }
     let mut history = History::new(columns);
     let mut vtk = VtkSeries::new(out_dir);
     let end = opts.end_time.unwrap_or(s.time.end);
     let interval = s.time.output_interval;
     let n_out = (end / interval).round().max(1.0) as usize;
 
-    let record = |m: &Model, h: &mut History| -> Result<()> {
+    let mut slope_series: Vec<[f64; 4]> = Vec::new();
+    let record = |m: &Model, h: &mut History, ss: &mut Vec<[f64; 4]>| -> Result<()> {
+        if s.analysis.is_some() {
+            let (fx, fv) = front(m);
+            ss.push([m.time(), fx, fv, m.kinetic_energy()]);
+        }
         let mut row: Vec<f64> = probes.iter().map(|p| p.value(m)).collect();
         for (_, e) in &refs {
             row.push(e.eval(&[("t", m.time())])?);
         }
+        if s.output.mesh_quality {
+            let q = m.mesh().quality(m.positions());
+            row.extend([q.min_altitude, q.min_angle_deg, q.fraction_below_15deg]);
+        }
         h.push(m.time(), &row);
         Ok(())
     };
-    record(&model, &mut history)?;
+    record(&model, &mut history, &mut slope_series)?;
     if !opts.no_vtk {
         vtk.write(&model)?;
     }
@@ -239,9 +296,42 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     } else {
         ProgressBar::hidden()
     };
+    let snap_field = s
+        .output
+        .snapshot_field
+        .clone()
+        .unwrap_or_else(|| "equivalent_plastic_strain".to_string());
+    let snap_fn = node_quantity(&snap_field).ok_or_else(|| Error::Scenario {
+        path: s.path.clone(),
+        what: format!("output.snapshot_field: unknown quantity `{snap_field}`"),
+    })?;
+    // Event times: outputs and snapshots, in order.
+    let mut events: Vec<(f64, bool)> = (1..=n_out)
+        .map(|k| ((k as f64 * interval).min(end), true))
+        .collect();
+    for &t in &s.output.snapshots {
+        if t > 0.0 && t <= end {
+            events.push((t, false));
+        }
+    }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut snapshots = Vec::new();
+    let mut snapshot_note = Value::Null;
+    let mut take_snapshot = |m: &Model| {
+        if opts.no_plots || !snapshot_note.is_null() {
+            return;
+        }
+        let path = out_dir.join(format!("snapshot_t{:07.3}.png", m.time()));
+        match super::snapshot::draw(m, &path, &snap_field, snap_fn) {
+            Ok(()) => snapshots.push(path),
+            Err(e) => snapshot_note = Value::String(format!("snapshots skipped: {e}")),
+        }
+    };
+    if s.output.snapshots.contains(&0.0) {
+        take_snapshot(&model);
+    }
     let wall = Instant::now();
-    for k in 1..=n_out {
-        let t_next = (k as f64 * interval).min(end);
+    for (t_next, is_output) in events {
         while model.time() < t_next * (1.0 - 1e-12) {
             model.step_capped(t_next - model.time())?;
             if model.steps() % 20 == 0 {
@@ -255,7 +345,11 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                 ));
             }
         }
-        record(&model, &mut history)?;
+        if !is_output {
+            take_snapshot(&model);
+            continue;
+        }
+        record(&model, &mut history, &mut slope_series)?;
         if !opts.no_vtk {
             vtk.write(&model)?;
         }
@@ -311,6 +405,46 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             json!({"final": series.last().map(|s| s.1), "min": lo, "max": hi}),
         );
     }
+    if let Some(AnalysisSpec::Slope {
+        toe_x,
+        top_y,
+        crest_drop,
+    }) = &s.analysis
+    {
+        let crest0 = crest_x(&x0, model.spacing(), *top_y, *crest_drop);
+        let crest1 = crest_x(model.positions(), model.spacing(), *top_y, *crest_drop);
+        let last = slope_series.last().copied().unwrap_or_default();
+        let peak = |k: usize| {
+            slope_series.iter().fold((f64::NEG_INFINITY, 0.0), |a, r| {
+                if r[k] > a.0 {
+                    (r[k], r[0])
+                } else {
+                    a
+                }
+            })
+        };
+        let (pv, tv) = peak(2);
+        let (pk, tk) = peak(3);
+        figures.insert("runout".into(), json!(last[1] - toe_x));
+        figures.insert("front_x".into(), json!(last[1]));
+        figures.insert("crest_x_initial".into(), json!(crest0));
+        figures.insert("crest_x".into(), json!(crest1));
+        figures.insert("retrogression".into(), json!(crest1.map(|c| toe_x - c)));
+        figures.insert(
+            "crest_retreat".into(),
+            json!(match (crest0, crest1) {
+                (Some(a), Some(b)) => Some(a - b),
+                _ => None,
+            }),
+        );
+        figures.insert("crest_rule".into(), json!(format!(
+            "crest = smallest x where the top surface (highest node in bins of width h) lies more than {crest_drop} m below y = {top_y} m"
+        )));
+        figures.insert("peak_front_velocity".into(), json!(pv));
+        figures.insert("peak_front_velocity_time".into(), json!(tv));
+        figures.insert("peak_kinetic_energy".into(), json!(pk));
+        figures.insert("peak_kinetic_energy_time".into(), json!(tk));
+    }
     let (c, src) = model.wave_speed();
     let phases: Map<String, Value> = model
         .phase_times()
@@ -338,6 +472,10 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "plots": plots.iter().map(|p| p.file_name().map(|f| f.to_string_lossy().to_string())).collect::<Vec<_>>(),
         "plot_note": plot_note,
         "figures": figures,
+        "snapshots": snapshots.iter().map(|p| p.file_name().map(|f| f.to_string_lossy().to_string())).collect::<Vec<_>>(),
+        "snapshot_note": snapshot_note,
+        "optimisations": model.optimisations(),
+        "optimisation_failures": model.optimisation_failures(),
     });
     let spath = out_dir.join("summary.json");
     std::fs::write(
