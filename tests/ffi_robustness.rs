@@ -659,3 +659,50 @@ fn last_error_is_per_thread() {
     let v = nspfem_version();
     assert!(!v.is_null());
 }
+
+/// Elastic, but panics while `PANIC` is set.
+#[derive(Debug)]
+struct Panicking {
+    inner: Arc<dyn Behaviour>,
+}
+
+static PANIC: AtomicBool = AtomicBool::new(false);
+
+impl Behaviour for Panicking {
+    fn info(&self) -> &BehaviourInfo {
+        self.inner.info()
+    }
+    fn integrate(&self, dt: f64, tangent: Tangent, points: Points<'_>) -> Result<(), PointFailure> {
+        if PANIC.load(Ordering::SeqCst) {
+            panic!("deliberate panic in a test behaviour");
+        }
+        self.inner.integrate(dt, tangent, points)
+    }
+    fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
+        self.inner.wave_speed(mp, density)
+    }
+}
+
+#[test]
+fn a_panic_inside_a_step_becomes_a_status_and_does_not_unwind_into_the_host() {
+    let b = nspfem_behaviour::into_raw(Arc::new(Panicking {
+        inner: builtin("elastic").unwrap(),
+    }));
+    let m = model_with(b);
+    nspfem_behaviour_free(b);
+    assert_eq!(nspfem_model_step(m, null_mut()), nspfem_status::Ok);
+    let before = snapshot(m);
+    PANIC.store(true, Ordering::SeqCst);
+    expect(
+        nspfem_model_step(m, null_mut()),
+        nspfem_status::Panic,
+        &[
+            "internal error (panic)",
+            "deliberate panic in a test behaviour",
+        ],
+    );
+    PANIC.store(false, Ordering::SeqCst);
+    assert_eq!(snapshot(m), before);
+    assert_eq!(nspfem_model_step(m, null_mut()), nspfem_status::Ok);
+    nspfem_model_free(m);
+}
