@@ -126,10 +126,24 @@ fn integration_throughput_single_thread_and_rayon() {
         ),
         ("built-in elastic", builtin("elastic").unwrap(), &elastic, 0),
     ];
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "throughput: {n} nodes, {threads} hardware threads, load average {}",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
     for (name, b, p, preload) in cases {
         let deps = [-1e-5, 0.0, 2e-4];
-        let one = measure(b.clone(), p, deps, n, preload, reps, 1);
-        let all = measure(b, p, deps, n, preload, reps, threads);
+        // Best of three: the machine may be shared with other work.
+        let best = |t: usize| {
+            (0..3)
+                .map(|_| measure(b.clone(), p, deps, n, preload, reps, t))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let one = best(1);
+        let all = best(threads);
         println!(
             "throughput {name}: {one:.0} ns/node on 1 thread, {all:.0} ns/node on {threads} threads (rayon), speed-up {:.2}",
             one / all
