@@ -75,3 +75,31 @@ fn c_vibration_is_clean_under_valgrind() {
     );
     assert!(d <= 1e-12);
 }
+
+/// The ten-line example of examples/C_API.md builds warning-free and runs.
+#[test]
+fn minimal_c_example_runs() {
+    let dir = scratch("ffi_c_minimal");
+    let exe = dir.join("minimal");
+    let lib = lib_dir();
+    run(Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"])
+        .arg(root().join("examples/c/minimal.c"))
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg("-L")
+        .arg(&lib)
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .args(["-lnspfem", "-o"])
+        .arg(&exe));
+    let o = run(&mut Command::new(&exe));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let d: f64 = out
+        .trim()
+        .trim_start_matches("top-left node moved down by ")
+        .trim_end_matches(" m")
+        .parse()
+        .unwrap_or_else(|_| panic!("unexpected output `{out}`"));
+    // Under gravity, at most free fall over 0.01 s.
+    assert!(d > 0.0 && d <= 0.5 * 9.81 * 0.01f64.powi(2) * 1.0001, "{d}");
+}
