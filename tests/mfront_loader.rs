@@ -11,7 +11,8 @@ use std::sync::Arc;
 
 use nspfem::material::builtin::builtin;
 use nspfem::material::mfront::{
-    list_behaviours, load_behaviour, BehaviourType, Kinematic, MFrontBehaviour, Symmetry,
+    list_behaviours, load_behaviour, BehaviourType, Kinematic, MFrontBehaviour, OutOfBoundsPolicy,
+    Symmetry,
 };
 use nspfem::material::{
     Behaviour, MaterialGroup, Points, PropertyValue, Tangent, VariableKind, WaveSpeedSource,
@@ -97,6 +98,8 @@ fn introspection_standard_elasticity_brick() {
     assert!(kinds.contains(&("iterMax", "ushort")), "{kinds:?}");
     let theta = m.parameters.iter().find(|p| p.name == "theta").unwrap();
     assert_eq!(theta.default, 1.0);
+    // MFront's default policy; setting it again leaves other tests alone.
+    b.set_out_of_bounds_policy(OutOfBoundsPolicy::None).unwrap();
 }
 
 #[test]

@@ -82,3 +82,25 @@ pub(crate) fn mfront_behaviours(path: &Path) -> Option<Vec<String>> {
     out.dedup();
     Some(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_its_own_executable_and_survives_truncation() {
+        let bytes = std::fs::read("/proc/self/exe").unwrap();
+        let full = dynamic_symbols(&bytes);
+        assert!(full.is_some(), "the test executable is an ELF64 file");
+        // Truncated or corrupted files give None or a list, never a panic.
+        for cut in [0, 3, 16, 64, 100, 1000, bytes.len() / 3, bytes.len() - 1] {
+            let _ = dynamic_symbols(&bytes[..cut.min(bytes.len())]);
+        }
+        let mut bad = bytes.clone();
+        for b in bad.iter_mut().take(0x40).skip(0x20) {
+            *b = 0xff;
+        }
+        let _ = dynamic_symbols(&bad);
+        assert!(dynamic_symbols(b"not an elf file").is_none());
+    }
+}

@@ -332,6 +332,27 @@ impl Setters {
     }
 }
 
+/// `void <B>_<H>_setOutOfBoundsPolicy(int)` / `<B>_setOutOfBoundsPolicy`.
+type SetPolicyFn = unsafe extern "C-unwind" fn(c_int);
+
+/// Sets the out-of-bounds policy of behaviour `b` (0 none, 1 warning,
+/// 2 strict). Returns false when the library exports no setter.
+pub(crate) fn set_out_of_bounds_policy(lib: &Lib, b: &str, h: &str, policy: c_int) -> bool {
+    let Some(p) = lib
+        .address(&format!("{b}_{h}_setOutOfBoundsPolicy"))
+        .or_else(|| lib.address(&format!("{b}_setOutOfBoundsPolicy")))
+    else {
+        return false;
+    };
+    // SAFETY: the generic interface exports `void _setOutOfBoundsPolicy(int)`
+    // under this name; `p` is its non-null address.
+    let f = unsafe { std::mem::transmute::<*const c_void, SetPolicyFn>(p) };
+    // SAFETY: `policy` is one of the values the generic interface defines
+    // (0, 1, 2); the function only stores it.
+    unsafe { f(policy) };
+    true
+}
+
 /// Floats per point that the behaviour reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Layout {
@@ -360,16 +381,23 @@ fn too_short(p: &Points<'_>, what: &str, found: usize, needed: usize) -> PointFa
 
 fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointFailure> {
     let n = p.n;
+    // `usize::MAX` when the product overflows: no slice is that long, so the
+    // check fails instead of wrapping.
+    let times = |a: usize| n.checked_mul(a).unwrap_or(usize::MAX);
     let checks = [
-        ("gradients0", p.gradients0.len(), n * l.gradients),
-        ("gradients1", p.gradients1.len(), n * l.gradients),
-        ("stress0", p.stress0.len(), n * l.gradients),
-        ("stress1", p.stress1.len(), n * l.gradients),
-        ("isv0", p.isv0.len(), n * l.isv),
-        ("isv1", p.isv1.len(), n * l.isv),
-        ("material_properties", p.material_properties.len(), n * l.mp),
-        ("esv0", p.esv0.len(), n * l.esv),
-        ("esv1", p.esv1.len(), n * l.esv),
+        ("gradients0", p.gradients0.len(), times(l.gradients)),
+        ("gradients1", p.gradients1.len(), times(l.gradients)),
+        ("stress0", p.stress0.len(), times(l.gradients)),
+        ("stress1", p.stress1.len(), times(l.gradients)),
+        ("isv0", p.isv0.len(), times(l.isv)),
+        ("isv1", p.isv1.len(), times(l.isv)),
+        (
+            "material_properties",
+            p.material_properties.len(),
+            times(l.mp),
+        ),
+        ("esv0", p.esv0.len(), times(l.esv)),
+        ("esv1", p.esv1.len(), times(l.esv)),
         ("density", p.density.len(), n),
     ];
     for (what, found, needed) in checks {
@@ -379,7 +407,7 @@ fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointF
     }
     if tangent {
         let found = p.tangent.as_ref().map_or(0, |t| t.len());
-        let needed = n * l.gradients * l.gradients;
+        let needed = times(l.gradients * l.gradients);
         if found < needed {
             return Err(too_short(p, "tangent", found, needed));
         }

@@ -33,6 +33,18 @@ use super::tensor::Isotropic;
 use super::{Behaviour, BehaviourInfo, Hypothesis, PointFailure, Points, Tangent, WaveSpeedSource};
 use crate::error::{Error, Result};
 
+/// What a behaviour does when a variable leaves the bounds its source
+/// declares (`@Bounds`, physical bounds): MFront's out-of-bounds policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutOfBoundsPolicy {
+    /// Nothing (MFront's default).
+    None,
+    /// A message on the standard error stream.
+    Warning,
+    /// The integration fails.
+    Strict,
+}
+
 /// Hypotheses nspfem can load behaviours for.
 pub const LOADABLE_HYPOTHESES: [&str; 3] = ["PlaneStrain", "Axisymmetrical", "PlaneStress"];
 
@@ -201,6 +213,32 @@ impl MFrontBehaviour {
                 ),
             },
         )
+    }
+
+    /// Sets the out-of-bounds policy (global to the library, like
+    /// parameters: set it before the run).
+    pub fn set_out_of_bounds_policy(&self, policy: OutOfBoundsPolicy) -> Result<()> {
+        let code = match policy {
+            OutOfBoundsPolicy::None => 0,
+            OutOfBoundsPolicy::Warning => 1,
+            OutOfBoundsPolicy::Strict => 2,
+        };
+        if loader::set_out_of_bounds_policy(
+            &self.lib,
+            &self.info.name,
+            self.metadata.hypothesis.mfront_name(),
+            code,
+        ) {
+            Ok(())
+        } else {
+            Err(Error::Library {
+                path: self.lib.path().to_path_buf(),
+                what: format!(
+                    "behaviour `{}` exports no setOutOfBoundsPolicy function",
+                    self.info.name
+                ),
+            })
+        }
     }
 
     fn parameter_error(&self, name: &str, what: String) -> Error {
