@@ -263,6 +263,10 @@ pub struct MaterialSpec {
     /// Modelling hypothesis of an MFront behaviour.
     #[serde(default)]
     pub hypothesis: Option<String>,
+    /// How an MFront library behaviour is loaded: `"native"` (default) or
+    /// `"mgis"` (needs the `mgis` cargo feature).
+    #[serde(default)]
+    pub backend: Option<String>,
     /// Mass density, kg/m³.
     pub density: f64,
     /// Node set (default: all nodes).
@@ -377,6 +381,9 @@ fn default_reduce() -> String {
     "mean".into()
 }
 
+/// A function of one real variable.
+type UnaryFn = fn(f64) -> f64;
+
 /// Expands `${VAR}` in `s`; an unset variable is an error naming it.
 pub fn expand_env(s: &str) -> Result<String> {
     let mut out = String::new();
@@ -434,7 +441,7 @@ impl Expression {
         for (n, v) in vars {
             ctx.set_value((*n).into(), Value::Float(*v)).map_err(bad)?;
         }
-        let funcs: [(&str, fn(f64) -> f64); 6] = [
+        let funcs: [(&str, UnaryFn); 6] = [
             ("sin", f64::sin),
             ("cos", f64::cos),
             ("tan", f64::tan),
@@ -611,12 +618,19 @@ impl Scenario {
                         m.name
                     )));
                 }
+                if m.backend.is_some() {
+                    return Err(self.err(format!(
+                        "materials `{}`: `backend` is only for MFront behaviours (with `library`)",
+                        m.name
+                    )));
+                }
                 builtin(&m.behaviour).map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))
             }
             Some(lib) => {
                 let path = self.resolve(lib)?;
                 let hyp = m.hypothesis.as_deref().unwrap_or("PlaneStrain");
-                load_library_behaviour(&path, &m.behaviour, hyp)
+                let backend = m.backend.as_deref().unwrap_or("native");
+                load_library_behaviour(&path, &m.behaviour, hyp, backend)
                     .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))
             }
         }
@@ -768,10 +782,11 @@ fn polyline_at(p: &[[f64; 2]], x: f64) -> f64 {
 }
 
 /// Loads an MFront behaviour from a generic-interface library.
-fn load_library_behaviour(path: &Path, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>> {
-    let _ = (name, hypothesis);
-    Err(Error::Library {
-        path: path.to_path_buf(),
-        what: "MFront libraries are not supported by this build yet".into(),
-    })
+fn load_library_behaviour(
+    path: &Path,
+    name: &str,
+    hypothesis: &str,
+    backend: &str,
+) -> Result<Arc<dyn Behaviour>> {
+    crate::material::load_mfront_behaviour(backend, path, name, hypothesis)
 }

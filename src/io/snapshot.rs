@@ -30,7 +30,7 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
         lo = lo.min(*v);
         hi = hi.max(*v);
     }
-    if !(hi > lo) {
+    if hi.is_nan() || hi <= lo {
         hi = lo + 1.0;
     }
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);

@@ -192,7 +192,7 @@ impl Behaviour for MisesVoce {
                         break;
                     }
                     let df = -g3 - dr;
-                    if !(df < 0.0) {
+                    if df.is_nan() || df >= 0.0 {
                         return Err(PointFailure {
                             point: p.first + i,
                             message: format!(

@@ -357,11 +357,11 @@ impl Model {
                 what: format!("velocity {v:?} is not finite"),
             });
         }
-        for d in 0..2 {
+        for (d, &vd) in v.iter().enumerate() {
             self.v[node][d] = if self.prescribed[node][d] {
                 self.prescribed_v[node][d]
             } else {
-                v[d]
+                vd
             };
         }
         Ok(())
@@ -662,12 +662,12 @@ impl Model {
         self.accelerations(&f, &mut a);
         self.scratch.f_int = f;
         let s = &mut self.scratch;
-        for j in 0..n {
-            for d in 0..2 {
+        for (j, aj) in a.iter().enumerate() {
+            for (d, &ad) in aj.iter().enumerate() {
                 if self.prescribed[j][d] {
                     s.v[j][d] = self.prescribed_v[j][d];
                 } else {
-                    s.v[j][d] += 0.5 * dt * a[j][d];
+                    s.v[j][d] += 0.5 * dt * ad;
                 }
             }
         }
