@@ -12,6 +12,8 @@
 pub mod builtin;
 mod group;
 pub mod mfront;
+#[cfg(feature = "mgis")]
+pub mod mgis;
 pub mod tensor;
 
 pub use group::{MaterialGroup, PropertyValue};
@@ -411,4 +413,34 @@ pub fn integrate_parallel(
         || integrate_parallel(behaviour, sizes, dt, tangent, b),
     );
     ra.and(rb)
+}
+
+/// The ways an MFront library behaviour can be loaded: `native` (nspfem's own
+/// reader of the generic interface, always there) and `mgis` (through an
+/// installed MGIS, with the cargo feature `mgis`).
+pub const MFRONT_BACKENDS: [&str; 2] = ["native", "mgis"];
+
+/// Loads behaviour `name` of the MFront library at `path` for `hypothesis`
+/// with the backend `backend` (one of [`MFRONT_BACKENDS`]). Both backends
+/// give the same names, state layout, results and errors.
+pub fn load_mfront_behaviour(
+    backend: &str,
+    path: &std::path::Path,
+    name: &str,
+    hypothesis: &str,
+) -> Result<std::sync::Arc<dyn Behaviour>> {
+    match backend {
+        "native" => mfront::load_behaviour(path, name, hypothesis),
+        #[cfg(feature = "mgis")]
+        "mgis" => mgis::load_behaviour(path, name, hypothesis),
+        #[cfg(not(feature = "mgis"))]
+        "mgis" => Err(Error::invalid(
+            "MFront backend `mgis`: this nspfem was built without the `mgis` cargo feature \
+             (rebuild with `--features mgis` where MGIS is installed, or use backend `native`)",
+        )),
+        other => Err(Error::invalid(format!(
+            "unknown MFront backend `{other}`; valid backends: [{}]",
+            MFRONT_BACKENDS.join(", ")
+        ))),
+    }
 }

@@ -1,0 +1,970 @@
+//! The MGIS backend: MFront behaviours driven through an installed MGIS
+//! (MFrontGenericInterfaceSupport) and its C bindings, whose declarations
+//! bindgen generates at build time (feature `mgis`, see `build.rs` and
+//! `README.md` in this folder).
+//!
+//! ```no_run
+//! # #[cfg(feature = "mgis")] {
+//! use nspfem::material::mgis::MgisBehaviour;
+//! let b = MgisBehaviour::load("libBehaviour.so", "DruckerPrager", "PlaneStrain")?;
+//! println!("{:?}", b.metadata().material_properties);
+//! # }
+//! # Ok::<(), nspfem::Error>(())
+//! ```
+//!
+//! It is a second implementation of [`Behaviour`] with the same names, the
+//! same state layout and the same errors as the native loader
+//! ([`crate::material::mfront::MFrontBehaviour`]), so that a scenario
+//! (`backend = "mgis"`), a Rust caller or a C host switches by one option:
+//! - loading first runs the native reader's checks, so a missing library, a
+//!   missing behaviour, an unsupported API version, behaviour type or
+//!   hypothesis give exactly the native errors; then MGIS loads the
+//!   behaviour (`mgis_bv_load_behaviour`) and the names, sizes and order of
+//!   the material properties, internal and external state variables and
+//!   parameters MGIS reports are checked to be those of the native reader
+//!   (an error names any disagreement);
+//! - integration fills one `mgis_bv_BehaviourDataView` per point over the
+//!   caller's arrays (no copy, no allocation) and calls `mgis_bv_integrate`;
+//!   failures are reported with the native messages;
+//! - parameters are set through `mgis_bv_behaviour_set_parameter` (and the
+//!   integer and unsigned-short variants).
+//!
+//! Every `unsafe` block of the backend is in this file.
+
+mod sys;
+
+use std::ffi::{c_char, c_int, CStr, CString};
+use std::path::{Path, PathBuf};
+use std::ptr::NonNull;
+use std::sync::Arc;
+
+use super::group::DEFAULT_TEMPERATURE;
+use super::mfront::{MFrontBehaviour, Metadata};
+use super::tensor::Isotropic;
+use super::{
+    Behaviour, BehaviourInfo, Parameter, PointFailure, Points, Tangent, Variable, VariableKind,
+    WaveSpeedSource,
+};
+use crate::error::{Error, Result};
+
+/// Size of the error-message buffer handed to the behaviour (MGIS's 512).
+const ERROR_MESSAGE_SIZE: usize = 512;
+/// Largest tangent-operator array (all blocks) accepted; size of the scratch
+/// buffer for `K`.
+const MAX_TANGENT_SIZE: usize = 256;
+/// Time-step increase factor passed in `rdt` (MGIS's default).
+const RDT_IN: f64 = 10.0;
+
+/// Floats per point that the behaviour reads and writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Layout {
+    gradients: usize,
+    isv: usize,
+    mp: usize,
+    esv: usize,
+    tangent: usize,
+}
+
+/// A behaviour loaded by MGIS. `Send + Sync`: after loading, MGIS's
+/// behaviour description is only read, and `mgis_bv_integrate` keeps all
+/// per-call data in the view it is given.
+pub struct MgisBehaviour {
+    /// MGIS's behaviour (owned; freed on drop).
+    ptr: NonNull<sys::mgis_bv_Behaviour>,
+    /// The native reader's view of the same behaviour: its checks gave the
+    /// load errors, its metadata is what [`MgisBehaviour::metadata`] returns.
+    native: MFrontBehaviour,
+    info: BehaviourInfo,
+    layout: Layout,
+    path: PathBuf,
+    /// Offsets of YoungModulus and PoissonRatio in the material properties.
+    elastic: Option<(usize, usize)>,
+    /// Offset of `Temperature` in the external state variables.
+    temperature: Option<usize>,
+}
+
+// SAFETY: the `mgis_bv_Behaviour` is created by `mgis_bv_load_behaviour`,
+// owned by this value alone and freed once in `drop`; MGIS never mutates it
+// after loading (every function used here takes it by const pointer), the
+// behaviour function it wraps is reentrant (all per-point data, error buffer
+// included, is in the view passed by the caller) and the parameter setters
+// are the library's own global ones, which the native loader calls from any
+// thread as well.
+unsafe impl Send for MgisBehaviour {}
+// SAFETY: see `Send`: shared use only reads the description and calls
+// reentrant functions.
+unsafe impl Sync for MgisBehaviour {}
+
+impl std::fmt::Debug for MgisBehaviour {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MgisBehaviour")
+            .field("library", &self.path)
+            .field("behaviour", &self.info.name)
+            .field("hypothesis", &self.info.hypothesis)
+            .finish()
+    }
+}
+
+impl Drop for MgisBehaviour {
+    fn drop(&mut self) {
+        let mut p = self.ptr.as_ptr();
+        // SAFETY: `p` came from `mgis_bv_load_behaviour`, is owned by `self`
+        // and is freed only here; nothing uses it afterwards.
+        let _ = unsafe { sys::mgis_bv_free_behaviour(&mut p) };
+    }
+}
+
+/// The message of a failed MGIS call (MGIS keeps it in a per-thread buffer,
+/// copied here at once).
+fn status_message(s: &sys::mgis_status) -> String {
+    if s.msg.is_null() {
+        return "(no message)".into();
+    }
+    // SAFETY: a non-null `msg` points to MGIS's NUL-terminated per-thread
+    // buffer, valid until the next failing MGIS call on this thread.
+    unsafe { CStr::from_ptr(s.msg) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn ok(s: sys::mgis_status) -> std::result::Result<(), String> {
+    if s.exit_status == sys::MGIS_SUCCESS {
+        Ok(())
+    } else {
+        Err(status_message(&s))
+    }
+}
+
+/// Reads what MGIS says about a loaded behaviour.
+struct Reader {
+    b: *const sys::mgis_bv_Behaviour,
+    hypothesis: CString,
+}
+
+type CountFn = unsafe extern "C" fn(
+    *mut sys::mgis_size_type,
+    *const sys::mgis_bv_Behaviour,
+) -> sys::mgis_status;
+type NameFn = unsafe extern "C" fn(
+    *mut *const c_char,
+    *const sys::mgis_bv_Behaviour,
+    sys::mgis_size_type,
+) -> sys::mgis_status;
+type TypeFn = unsafe extern "C" fn(
+    *mut sys::mgis_bv_VariableType,
+    *const sys::mgis_bv_Behaviour,
+    sys::mgis_size_type,
+) -> sys::mgis_status;
+type OffsetFn = unsafe extern "C" fn(
+    *mut sys::mgis_size_type,
+    *const sys::mgis_bv_Behaviour,
+    sys::mgis_size_type,
+) -> sys::mgis_status;
+
+impl Reader {
+    fn count(&self, f: CountFn, what: &str) -> std::result::Result<usize, String> {
+        let mut n: sys::mgis_size_type = 0;
+        // SAFETY: `f` is one of MGIS's `get_number_of_…` functions, `self.b`
+        // a live behaviour and `n` a valid output slot.
+        ok(unsafe { f(&mut n, self.b) }).map_err(|e| format!("{what}: {e}"))?;
+        Ok(n)
+    }
+
+    fn name(&self, f: NameFn, i: usize, what: &str) -> std::result::Result<String, String> {
+        let mut p: *const c_char = std::ptr::null();
+        // SAFETY: `f` is one of MGIS's `get_…_name` functions, `i` is below
+        // the count MGIS reported and `p` a valid output slot.
+        ok(unsafe { f(&mut p, self.b, i) }).map_err(|e| format!("{what} {i}: {e}"))?;
+        if p.is_null() {
+            return Err(format!("{what} {i}: null name"));
+        }
+        // SAFETY: MGIS returns a pointer to a NUL-terminated string owned by
+        // the behaviour, alive as long as it is; it is copied at once.
+        Ok(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+
+    fn vtype(&self, f: TypeFn, i: usize, what: &str) -> std::result::Result<u32, String> {
+        let mut t: sys::mgis_bv_VariableType = 0;
+        // SAFETY: as in `name`, with an output slot for the type.
+        ok(unsafe { f(&mut t, self.b, i) }).map_err(|e| format!("{what} {i}: {e}"))?;
+        Ok(t)
+    }
+
+    fn offset(&self, f: OffsetFn, i: usize, what: &str) -> std::result::Result<usize, String> {
+        let mut o: sys::mgis_size_type = 0;
+        // SAFETY: as in `name`, with an output slot for the offset.
+        ok(unsafe { f(&mut o, self.b, i) }).map_err(|e| format!("{what} {i}: {e}"))?;
+        Ok(o)
+    }
+
+    fn size_of_type(&self, t: u32) -> Option<usize> {
+        let mut s: sys::mgis_size_type = 0;
+        // SAFETY: `self.hypothesis` is a NUL-terminated string alive for the
+        // call; `s` is a valid output slot.
+        let r = unsafe { sys::mgis_bv_get_variable_size(&mut s, self.hypothesis.as_ptr(), t) };
+        ok(r).ok().map(|_| s)
+    }
+
+    fn string(
+        &self,
+        f: unsafe extern "C" fn(
+            *mut *const c_char,
+            *const sys::mgis_bv_Behaviour,
+        ) -> sys::mgis_status,
+    ) -> Option<String> {
+        let mut p: *const c_char = std::ptr::null();
+        // SAFETY: `f` is a `get_…(const char**, behaviour)` getter.
+        ok(unsafe { f(&mut p, self.b) }).ok()?;
+        if p.is_null() {
+            return None;
+        }
+        // SAFETY: a NUL-terminated string owned by the behaviour.
+        Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+    }
+}
+
+fn kind_of(t: u32) -> VariableKind {
+    match t & 7 {
+        0 => VariableKind::Scalar,
+        1 => VariableKind::Stensor,
+        2 => VariableKind::Vector,
+        3 => VariableKind::Tensor,
+        _ => VariableKind::Other,
+    }
+}
+
+/// Variables as MGIS lists them, sizes from MGIS's offsets (the last one
+/// from `total` when given, else from its type).
+fn variables(
+    r: &Reader,
+    count: CountFn,
+    name: NameFn,
+    vtype: TypeFn,
+    offset: Option<OffsetFn>,
+    total: Option<usize>,
+    what: &str,
+) -> std::result::Result<Vec<Variable>, String> {
+    let n = r.count(count, what)?;
+    let mut out = Vec::with_capacity(n);
+    let mut offsets = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = r.vtype(vtype, i, what)?;
+        let nm = r.name(name, i, what)?;
+        let o = match offset {
+            Some(f) => r.offset(f, i, what)?,
+            None => i,
+        };
+        offsets.push(o);
+        out.push((nm, t));
+    }
+    let mut vars = Vec::with_capacity(n);
+    for (i, (nm, t)) in out.into_iter().enumerate() {
+        let size = if i + 1 < n && offset.is_some() {
+            offsets[i + 1] - offsets[i]
+        } else if let (Some(tot), true) = (total, offset.is_some()) {
+            tot - offsets[i]
+        } else {
+            r.size_of_type(t)
+                .ok_or_else(|| format!("{what} `{nm}`: MGIS gives no size for type {t}"))?
+        };
+        vars.push(Variable {
+            name: nm,
+            kind: kind_of(t),
+            size,
+        });
+    }
+    Ok(vars)
+}
+
+fn describe(vars: &[Variable]) -> String {
+    vars.iter()
+        .map(|v| format!("{} ({})", v.name, v.size))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl MgisBehaviour {
+    /// Loads behaviour `name` of the library at `path` for `hypothesis`
+    /// (MFront's name, e.g. `PlaneStrain`) through MGIS.
+    ///
+    /// The errors are the native loader's (see
+    /// [`MFrontBehaviour::load`]), plus: MGIS fails to load what the native
+    /// reader accepted, or reports other names, sizes or parameters.
+    pub fn load(path: impl AsRef<Path>, name: &str, hypothesis: &str) -> Result<MgisBehaviour> {
+        let path = path.as_ref();
+        let native = MFrontBehaviour::load(path, name, hypothesis)?;
+        let lib_error = |what: String| Error::Library {
+            path: path.to_path_buf(),
+            what: format!("behaviour `{name}` (MGIS backend): {what}"),
+        };
+        // The native reader accepted the name and hypothesis: both are
+        // plain identifiers without NUL.
+        let c_name = CString::new(name).map_err(|_| lib_error("name contains a NUL".into()))?;
+        let c_hyp =
+            CString::new(hypothesis).map_err(|_| lib_error("hypothesis contains a NUL".into()))?;
+        let c_path = CString::new(path.as_os_str().as_encoded_bytes())
+            .map_err(|_| lib_error("library path contains a NUL".into()))?;
+        let mut raw: *mut sys::mgis_bv_Behaviour = std::ptr::null_mut();
+        // SAFETY: three NUL-terminated strings alive for the call and a
+        // valid output slot; MGIS catches its C++ exceptions and reports
+        // them in the status.
+        let st = unsafe {
+            sys::mgis_bv_load_behaviour(&mut raw, c_path.as_ptr(), c_name.as_ptr(), c_hyp.as_ptr())
+        };
+        if let Err(e) = ok(st) {
+            if !raw.is_null() {
+                // SAFETY: MGIS allocated it; freed once, not used again.
+                let _ = unsafe { sys::mgis_bv_free_behaviour(&mut raw) };
+            }
+            return Err(lib_error(format!("MGIS could not load it: {e}")));
+        }
+        let ptr = NonNull::new(raw)
+            .ok_or_else(|| lib_error("MGIS returned no behaviour and no error".into()))?;
+        // From here `b` owns `ptr`: an early return frees it.
+        let mut b = MgisBehaviour {
+            ptr,
+            info: native.info().clone(),
+            native,
+            layout: Layout {
+                gradients: 0,
+                isv: 0,
+                mp: 0,
+                esv: 0,
+                tangent: 0,
+            },
+            path: path.to_path_buf(),
+            elastic: None,
+            temperature: None,
+        };
+        let (info, layout) = b.read_and_check(&c_hyp).map_err(lib_error)?;
+        let scalar_offset = |vars: &[Variable], n: &str| {
+            super::offset_of(vars, n).and_then(|(o, s)| (s == 1).then_some(o))
+        };
+        b.elastic = match (
+            scalar_offset(&info.material_properties, "YoungModulus"),
+            scalar_offset(&info.material_properties, "PoissonRatio"),
+        ) {
+            (Some(e), Some(nu)) => Some((e, nu)),
+            _ => None,
+        };
+        b.temperature = scalar_offset(&info.external_state_variables, "Temperature");
+        b.info = info;
+        b.layout = layout;
+        Ok(b)
+    }
+
+    /// Reads names and sizes through MGIS and checks them against the native
+    /// reader's.
+    fn read_and_check(
+        &self,
+        hypothesis: &CString,
+    ) -> std::result::Result<(BehaviourInfo, Layout), String> {
+        let r = Reader {
+            b: self.ptr.as_ptr(),
+            hypothesis: hypothesis.clone(),
+        };
+        let native = self.native.info();
+        let md = self.native.metadata();
+        // Function and behaviour names.
+        if let Some(f) = r.string(sys::mgis_bv_behaviour_get_function_name) {
+            if f != md.function {
+                return Err(format!(
+                    "MGIS calls function `{f}`, nspfem's reader `{}`",
+                    md.function
+                ));
+            }
+        }
+        // Kind of behaviour: small-strain standard (checked natively too).
+        let mut bt: sys::mgis_bv_BehaviourType = 0;
+        let mut bk: sys::mgis_bv_BehaviourKinematic = 0;
+        // SAFETY: live behaviour and valid output slots.
+        ok(unsafe { sys::mgis_bv_behaviour_get_behaviour_type(&mut bt, r.b) })?;
+        // SAFETY: as above.
+        ok(unsafe { sys::mgis_bv_behaviour_get_behaviour_kinematic(&mut bk, r.b) })?;
+        if bt != sys::MGIS_BV_STANDARDSTRAINBASEDBEHAVIOUR
+            || bk != sys::MGIS_BV_SMALLSTRAINKINEMATIC
+        {
+            return Err(format!(
+                "MGIS reports behaviour type {bt} and kinematic {bk}, not a small-strain standard behaviour"
+            ));
+        }
+        let mut g: sys::mgis_size_type = 0;
+        let mut tf: sys::mgis_size_type = 0;
+        let mut isv_total: sys::mgis_size_type = 0;
+        let mut k: sys::mgis_size_type = 0;
+        // SAFETY (the four calls): live behaviour and valid output slots.
+        ok(unsafe { sys::mgis_bv_behaviour_get_gradients_size(&mut g, r.b) })?;
+        ok(unsafe { sys::mgis_bv_behaviour_get_thermodynamic_forces_size(&mut tf, r.b) })?;
+        ok(unsafe {
+            sys::mgis_bv_behaviour_get_internal_state_variables_size(&mut isv_total, r.b)
+        })?;
+        ok(unsafe { sys::mgis_bv_behaviour_get_tangent_operator_array_size(&mut k, r.b) })?;
+        let stensor = native.hypothesis.stensor_size();
+        if g != stensor || tf != stensor {
+            return Err(format!(
+                "MGIS reports {g} gradients and {tf} thermodynamic forces, nspfem expects {stensor} (strain and stress)"
+            ));
+        }
+        if k != md.tangent_operator_size() {
+            return Err(format!(
+                "MGIS reports a tangent operator of {k} values, nspfem's reader {}",
+                md.tangent_operator_size()
+            ));
+        }
+        let mp = variables(
+            &r,
+            sys::mgis_bv_behaviour_get_number_of_material_properties,
+            sys::mgis_bv_behaviour_get_material_property_name,
+            sys::mgis_bv_behaviour_get_material_property_type,
+            None,
+            None,
+            "material property",
+        )?;
+        let isv = variables(
+            &r,
+            sys::mgis_bv_behaviour_get_number_of_internal_state_variables,
+            sys::mgis_bv_behaviour_get_internal_state_variable_name,
+            sys::mgis_bv_behaviour_get_internal_state_variable_type,
+            Some(sys::mgis_bv_behaviour_get_internal_state_variable_offset),
+            Some(isv_total),
+            "internal state variable",
+        )?;
+        let esv = variables(
+            &r,
+            sys::mgis_bv_behaviour_get_number_of_external_state_variables,
+            sys::mgis_bv_behaviour_get_external_state_variable_name,
+            sys::mgis_bv_behaviour_get_external_state_variable_type,
+            Some(sys::mgis_bv_behaviour_get_external_state_variable_offset),
+            None,
+            "external state variable",
+        )?;
+        for (what, m, n) in [
+            ("material properties", &mp, &native.material_properties),
+            (
+                "internal state variables",
+                &isv,
+                &native.internal_state_variables,
+            ),
+            (
+                "external state variables",
+                &esv,
+                &native.external_state_variables,
+            ),
+        ] {
+            let same = m.len() == n.len()
+                && m.iter()
+                    .zip(n.iter())
+                    .all(|(a, b)| a.name == b.name && a.size == b.size);
+            if !same {
+                return Err(format!(
+                    "MGIS and nspfem's reader disagree on the {what}: MGIS [{}], nspfem [{}]",
+                    describe(m),
+                    describe(n)
+                ));
+            }
+        }
+        let params = self.read_parameters(&r)?;
+        let info = BehaviourInfo {
+            name: native.name.clone(),
+            source: native.source.clone(),
+            hypothesis: native.hypothesis,
+            material_properties: mp,
+            internal_state_variables: isv,
+            external_state_variables: esv,
+            parameters: params,
+        };
+        let layout = Layout {
+            gradients: stensor,
+            isv: info.internal_state_variables_size(),
+            mp: info.material_properties_size(),
+            esv: info.external_state_variables_size(),
+            tangent: k,
+        };
+        Ok((info, layout))
+    }
+
+    /// The parameters with the kinds and defaults MGIS reports, in the native
+    /// reader's order; an error when the two disagree.
+    fn read_parameters(&self, r: &Reader) -> std::result::Result<Vec<Parameter>, String> {
+        let lists: [(&'static str, CountFn, NameFn); 3] = [
+            (
+                "real",
+                sys::mgis_bv_behaviour_get_number_of_parameters,
+                sys::mgis_bv_behaviour_get_parameter_name,
+            ),
+            (
+                "int",
+                sys::mgis_bv_behaviour_get_number_of_integer_parameters,
+                sys::mgis_bv_behaviour_get_integer_parameter_name,
+            ),
+            (
+                "ushort",
+                sys::mgis_bv_behaviour_get_number_of_unsigned_short_parameters,
+                sys::mgis_bv_behaviour_get_unsigned_short_parameter_name,
+            ),
+        ];
+        let mut mgis: Vec<(String, &'static str)> = Vec::new();
+        for (kind, count, name) in lists {
+            let n = r.count(count, "parameter")?;
+            for i in 0..n {
+                mgis.push((r.name(name, i, "parameter")?, kind));
+            }
+        }
+        let native = &self.native.info().parameters;
+        let describe_p = |v: &mut Vec<String>| {
+            v.sort();
+            v.join(", ")
+        };
+        let mut a: Vec<String> = mgis.iter().map(|(n, k)| format!("{n} ({k})")).collect();
+        let mut b: Vec<String> = native
+            .iter()
+            .map(|p| format!("{} ({})", p.name, p.kind))
+            .collect();
+        let (a, b) = (describe_p(&mut a), describe_p(&mut b));
+        if a != b {
+            return Err(format!(
+                "MGIS and nspfem's reader disagree on the parameters: MGIS [{a}], nspfem [{b}]"
+            ));
+        }
+        let mut out = Vec::with_capacity(native.len());
+        for p in native {
+            let c = CString::new(p.name.as_str())
+                .map_err(|_| format!("parameter `{}` contains a NUL", p.name))?;
+            let default = match p.kind {
+                "real" => {
+                    let mut v = 0.0f64;
+                    // SAFETY: live behaviour, NUL-terminated name, output slot.
+                    ok(unsafe {
+                        sys::mgis_bv_behaviour_get_parameter_default_value(&mut v, r.b, c.as_ptr())
+                    })?;
+                    v
+                }
+                "int" => {
+                    let mut v: c_int = 0;
+                    // SAFETY: as above.
+                    ok(unsafe {
+                        sys::mgis_bv_behaviour_get_integer_parameter_default_value(
+                            &mut v,
+                            r.b,
+                            c.as_ptr(),
+                        )
+                    })?;
+                    f64::from(v)
+                }
+                _ => {
+                    let mut v: u16 = 0;
+                    // SAFETY: as above.
+                    ok(unsafe {
+                        sys::mgis_bv_behaviour_get_unsigned_short_parameter_default_value(
+                            &mut v,
+                            r.b,
+                            c.as_ptr(),
+                        )
+                    })?;
+                    f64::from(v)
+                }
+            };
+            if default.to_bits() != p.default.to_bits() {
+                return Err(format!(
+                    "parameter `{}`: MGIS reads the default {default}, nspfem's reader {}",
+                    p.name, p.default
+                ));
+            }
+            out.push(Parameter {
+                name: p.name.clone(),
+                default,
+                kind: p.kind,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Everything the library exports about the behaviour (as the native
+    /// reader reads it; MGIS agreed on names and sizes at load).
+    pub fn metadata(&self) -> &Metadata {
+        self.native.metadata()
+    }
+
+    /// The speed of sound (m/s) the behaviour reports through MGIS at a
+    /// point with these material properties and density, from a zero state
+    /// with a zero increment (Temperature 293.15 K, other external
+    /// variables 0). Same errors as the native loader's.
+    pub fn speed_of_sound(&self, material_properties: &[f64], density: f64) -> Result<f64> {
+        let mut esv = vec![0.0; self.layout.esv];
+        if let Some(o) = self.temperature {
+            esv[o] = DEFAULT_TEMPERATURE;
+        }
+        self.sound(material_properties, density, &esv)
+            .map_err(|e| Error::Library {
+                path: self.path.clone(),
+                what: format!(
+                    "behaviour `{}`: speed of sound not available: {e}",
+                    self.info.name
+                ),
+            })
+    }
+
+    fn sound(&self, mp: &[f64], density: f64, esv: &[f64]) -> std::result::Result<f64, String> {
+        let l = &self.layout;
+        if mp.len() != l.mp || esv.len() != l.esv {
+            return Err(format!(
+                "internal error: {} material properties and {} external state variables given, the behaviour has {} and {}",
+                mp.len(),
+                esv.len(),
+                l.mp,
+                l.esv
+            ));
+        }
+        let zeros = vec![0.0f64; l.gradients];
+        let mut stress = vec![0.0f64; l.gradients];
+        let isv0 = vec![0.0f64; l.isv];
+        let mut isv1 = vec![0.0f64; l.isv];
+        let mut k = [0.0f64; MAX_TANGENT_SIZE];
+        // 100 + 0: no tangent operator, but the speed of sound.
+        k[0] = 100.0;
+        let mut msg = [0 as c_char; ERROR_MESSAGE_SIZE];
+        let energy0 = [0.0f64; 2];
+        let mut energy1 = [0.0f64; 2];
+        let mut rdt = RDT_IN;
+        let mut c = f64::NAN;
+        let rho = [density];
+        let mut data = sys::mgis_bv_BehaviourDataView {
+            error_message: msg.as_mut_ptr(),
+            dt: 1.0,
+            K: k.as_mut_ptr(),
+            rdt: &mut rdt,
+            speed_of_sound: &mut c,
+            s0: sys::mgis_bv_InitialStateView {
+                gradients: zeros.as_ptr(),
+                thermodynamic_forces: zeros.as_ptr(),
+                mass_density: rho.as_ptr(),
+                material_properties: mp.as_ptr(),
+                internal_state_variables: isv0.as_ptr(),
+                stored_energy: energy0.as_ptr(),
+                dissipated_energy: energy0[1..].as_ptr(),
+                external_state_variables: esv.as_ptr(),
+            },
+            s1: sys::mgis_bv_StateView {
+                gradients: zeros.as_ptr(),
+                thermodynamic_forces: stress.as_mut_ptr(),
+                mass_density: rho.as_ptr(),
+                material_properties: mp.as_ptr(),
+                internal_state_variables: isv1.as_mut_ptr(),
+                stored_energy: energy1.as_mut_ptr(),
+                dissipated_energy: energy1[1..].as_mut_ptr(),
+                external_state_variables: esv.as_ptr(),
+            },
+        };
+        let mut r: c_int = -1;
+        // SAFETY: every pointer refers to a live local array of the size the
+        // behaviour's description gives (lengths checked above, sizes agreed
+        // by MGIS at load); K has MAX_TANGENT_SIZE values; MGIS does not
+        // retain the pointers.
+        let _ = unsafe { sys::mgis_bv_integrate(&mut r, &mut data, self.ptr.as_ptr()) };
+        if r != 1 {
+            let m = message(&msg);
+            return Err(if m.is_empty() {
+                format!("the behaviour returned {r}")
+            } else {
+                m
+            });
+        }
+        if c.is_finite() && c > 0.0 {
+            Ok(c)
+        } else {
+            Err(format!(
+                "the behaviour reported {c} m/s (it probably defines no @SpeedOfSound)"
+            ))
+        }
+    }
+
+    fn parameter_error(&self, name: &str, what: String) -> Error {
+        Error::invalid(format!(
+            "behaviour `{}` ({}): parameter `{name}`: {what}",
+            self.info.name,
+            self.path.display()
+        ))
+    }
+}
+
+fn message(buf: &[c_char; ERROR_MESSAGE_SIZE]) -> String {
+    let bytes: Vec<u8> = buf
+        .iter()
+        .take_while(|&&c| c != 0)
+        .map(|&c| c as u8)
+        .collect();
+    String::from_utf8_lossy(&bytes).trim().to_string()
+}
+
+fn too_short(p: &Points<'_>, what: &str, found: usize, needed: usize) -> PointFailure {
+    PointFailure {
+        point: p.first,
+        message: format!(
+            "internal error: array `{what}` has {found} values, the behaviour needs {needed} for {} points",
+            p.n
+        ),
+        rdt: 1.0,
+    }
+}
+
+fn check_lengths(
+    l: &Layout,
+    p: &Points<'_>,
+    tangent: bool,
+) -> std::result::Result<(), PointFailure> {
+    let n = p.n;
+    let checks = [
+        ("gradients0", p.gradients0.len(), n * l.gradients),
+        ("gradients1", p.gradients1.len(), n * l.gradients),
+        ("stress0", p.stress0.len(), n * l.gradients),
+        ("stress1", p.stress1.len(), n * l.gradients),
+        ("isv0", p.isv0.len(), n * l.isv),
+        ("isv1", p.isv1.len(), n * l.isv),
+        ("material_properties", p.material_properties.len(), n * l.mp),
+        ("esv0", p.esv0.len(), n * l.esv),
+        ("esv1", p.esv1.len(), n * l.esv),
+        ("density", p.density.len(), n),
+    ];
+    for (what, found, needed) in checks {
+        if found < needed {
+            return Err(too_short(p, what, found, needed));
+        }
+    }
+    if tangent {
+        let found = p.tangent.as_ref().map_or(0, |t| t.len());
+        let needed = n * l.gradients * l.gradients;
+        if found < needed {
+            return Err(too_short(p, "tangent", found, needed));
+        }
+    }
+    Ok(())
+}
+
+impl Behaviour for MgisBehaviour {
+    fn info(&self) -> &BehaviourInfo {
+        &self.info
+    }
+
+    fn integrate(
+        &self,
+        dt: f64,
+        tangent: Tangent,
+        mut p: Points<'_>,
+    ) -> std::result::Result<(), PointFailure> {
+        let l = &self.layout;
+        let behaviour = self.info.name.as_str();
+        let want_k = tangent != Tangent::None && p.tangent.is_some();
+        check_lengths(l, &p, want_k)?;
+        if l.tangent > MAX_TANGENT_SIZE {
+            return Err(PointFailure {
+                point: p.first,
+                message: format!("tangent operator of {} values is too large", l.tangent),
+                rdt: 1.0,
+            });
+        }
+        let k_request = match tangent {
+            Tangent::None => 0.0,
+            Tangent::Elastic => 1.0,
+            Tangent::Consistent => 4.0,
+        };
+        let g = l.gradients;
+        let gg = g * g;
+        // The first block is dStress/dStrain; write straight into the
+        // caller's array when it is the only one.
+        let direct = want_k && l.tangent == gg;
+        let mut k_scratch = [0.0f64; MAX_TANGENT_SIZE];
+        let mut msg = [0 as c_char; ERROR_MESSAGE_SIZE];
+        let energy0 = [0.0f64; 2];
+        let mut energy1 = [0.0f64; 2];
+        let mut speed_of_sound = 0.0f64;
+        let tangent_ptr: *mut f64 = match (want_k, p.tangent.as_deref_mut()) {
+            (true, Some(t)) => t.as_mut_ptr(),
+            _ => std::ptr::null_mut(),
+        };
+        let (e0, e1, s0, s1) = (
+            p.gradients0.as_ptr(),
+            p.gradients1.as_ptr(),
+            p.stress0.as_ptr(),
+            p.stress1.as_mut_ptr(),
+        );
+        let (z0, z1) = (p.isv0.as_ptr(), p.isv1.as_mut_ptr());
+        let mp = p.material_properties.as_ptr();
+        let (t0, t1) = (p.esv0.as_ptr(), p.esv1.as_ptr());
+        let rho = p.density.as_ptr();
+        let b = self.ptr.as_ptr() as *const sys::mgis_bv_Behaviour;
+        for i in 0..p.n {
+            let k: *mut f64 = if direct {
+                // SAFETY: `tangent_ptr` starts a slice of at least `n·g²`
+                // values (checked above), so point `i`'s block is inside.
+                unsafe { tangent_ptr.add(i * gg) }
+            } else {
+                k_scratch.as_mut_ptr()
+            };
+            // SAFETY: `k` points to at least one valid f64 (see above).
+            unsafe { k.write(k_request) };
+            msg[0] = 0;
+            let mut rdt = RDT_IN;
+            // SAFETY (pointer arithmetic): every array was checked above to
+            // hold at least `n` points of its per-point size, so
+            // `base + i·size` stays inside its slice for `i < n`.
+            let mut data = unsafe {
+                sys::mgis_bv_BehaviourDataView {
+                    error_message: msg.as_mut_ptr(),
+                    dt,
+                    K: k,
+                    rdt: &mut rdt,
+                    speed_of_sound: &mut speed_of_sound,
+                    s0: sys::mgis_bv_InitialStateView {
+                        gradients: e0.add(i * g),
+                        thermodynamic_forces: s0.add(i * g),
+                        mass_density: rho.add(i),
+                        material_properties: mp.add(i * l.mp),
+                        internal_state_variables: z0.add(i * l.isv),
+                        stored_energy: energy0.as_ptr(),
+                        dissipated_energy: energy0.as_ptr().add(1),
+                        external_state_variables: t0.add(i * l.esv),
+                    },
+                    s1: sys::mgis_bv_StateView {
+                        gradients: e1.add(i * g),
+                        thermodynamic_forces: s1.add(i * g),
+                        mass_density: rho.add(i),
+                        material_properties: mp.add(i * l.mp),
+                        internal_state_variables: z1.add(i * l.isv),
+                        stored_energy: energy1.as_mut_ptr(),
+                        dissipated_energy: energy1.as_mut_ptr().add(1),
+                        external_state_variables: t1.add(i * l.esv),
+                    },
+                }
+            };
+            let mut r: c_int = -1;
+            // SAFETY: `data` holds valid pointers to arrays of the sizes the
+            // behaviour's description gives (agreed by MGIS and the native
+            // reader at load, lengths checked above), to a 512-byte message
+            // buffer, to `rdt`, to a speed-of-sound slot and to a K array of
+            // at least `l.tangent` values when a tangent is requested (one
+            // value otherwise, all a behaviour reads when K[0] = 0; MGIS
+            // copies its options, none for small-strain behaviours, after
+            // K[0]). The written slices are borrowed mutably by `p`, so
+            // nothing aliases them. Neither MGIS nor the behaviour retains a
+            // pointer. The status only repeats `r`.
+            let _ = unsafe { sys::mgis_bv_integrate(&mut r, &mut data, b) };
+            if r != 1 {
+                let mut m = message(&msg);
+                if m.is_empty() {
+                    m = match r {
+                        0 => format!("{behaviour} asks for a smaller time step (returned 0)"),
+                        -1 => format!("{behaviour}: integration failed (returned -1, no message)"),
+                        _ => format!("{behaviour} returned the unexpected value {r}"),
+                    };
+                }
+                return Err(PointFailure {
+                    point: p.first + i,
+                    message: m,
+                    rdt: if rdt.is_finite() && rdt > 0.0 {
+                        rdt
+                    } else {
+                        0.5
+                    },
+                });
+            }
+            if want_k && !direct {
+                // SAFETY: `tangent_ptr` holds at least `n·g²` values; the
+                // scratch buffer holds `MAX_TANGENT_SIZE ≥ g²` values; they
+                // don't overlap.
+                unsafe {
+                    std::ptr::copy_nonoverlapping(k_scratch.as_ptr(), tangent_ptr.add(i * gg), gg)
+                };
+            }
+        }
+        Ok(())
+    }
+
+    fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
+        if let Some((e, nu)) = self.elastic {
+            let (e, nu) = (*mp.get(e)?, *mp.get(nu)?);
+            let c = (Isotropic::new(e, nu).p_wave_modulus() / density).sqrt();
+            return Some((c, WaveSpeedSource::ElasticProperties));
+        }
+        let c = self.speed_of_sound(mp, density).ok()?;
+        Some((c, WaveSpeedSource::SpeedOfSound))
+    }
+
+    fn elastic_strain_from_stress(&self, mp: &[f64], stress: &[f64; 4]) -> Option<[f64; 4]> {
+        // A pure function of the elastic properties (no library call).
+        self.native.elastic_strain_from_stress(mp, stress)
+    }
+
+    fn set_parameter(&self, name: &str, value: f64) -> Result<()> {
+        let Some(p) = self.info.parameters.iter().find(|p| p.name == name) else {
+            return Err(Error::UnknownName {
+                behaviour: self.info.name.clone(),
+                kind: "parameter".into(),
+                name: name.to_string(),
+                valid: self
+                    .info
+                    .parameters
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        };
+        let fits = match p.kind {
+            "real" => value.is_finite(),
+            "int" => value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64,
+            "ushort" => value.fract() == 0.0 && (0.0..=65535.0).contains(&value),
+            _ => false,
+        };
+        if !fits {
+            return Err(self.parameter_error(
+                name,
+                format!("{value} is not a valid value of a `{}` parameter", p.kind),
+            ));
+        }
+        let c = CString::new(name).map_err(|_| {
+            self.parameter_error(name, format!("parameter name `{name}` contains a NUL"))
+        })?;
+        let b = self.ptr.as_ptr() as *const sys::mgis_bv_Behaviour;
+        let st = match p.kind {
+            // SAFETY (the three calls): live behaviour, NUL-terminated name
+            // alive for the call, value checked to fit the parameter's type;
+            // MGIS reports a refused value in the status.
+            "real" => unsafe { sys::mgis_bv_behaviour_set_parameter(b, c.as_ptr(), value) },
+            "int" => unsafe {
+                sys::mgis_bv_behaviour_set_integer_parameter(b, c.as_ptr(), value as c_int)
+            },
+            _ => unsafe {
+                sys::mgis_bv_behaviour_set_unsigned_short_parameter(b, c.as_ptr(), value as u16)
+            },
+        };
+        ok(st).map_err(|_| self.parameter_error(name, "the library refused the value".into()))
+    }
+}
+
+/// Loads an MFront behaviour through MGIS as a shareable trait object (the
+/// MGIS counterpart of [`crate::material::mfront::load_behaviour`]).
+pub fn load_behaviour(path: &Path, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>> {
+    Ok(Arc::new(MgisBehaviour::load(path, name, hypothesis)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn behaviour_is_send_sync() {
+        assert_send_sync::<MgisBehaviour>();
+    }
+
+    #[test]
+    fn layout_is_the_generic_abi() {
+        assert_eq!(std::mem::size_of::<sys::mgis_bv_BehaviourDataView>(), 168);
+        assert_eq!(std::mem::offset_of!(sys::mgis_bv_BehaviourDataView, s0), 40);
+        assert_eq!(
+            std::mem::offset_of!(sys::mgis_bv_BehaviourDataView, s1),
+            104
+        );
+    }
+}
