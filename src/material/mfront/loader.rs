@@ -383,7 +383,7 @@ fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointF
     let n = p.n;
     // `usize::MAX` when the product overflows: no slice is that long, so the
     // check fails instead of wrapping.
-    let times = |a: usize| n.checked_mul(a).unwrap_or(usize::MAX);
+    let times = |a: usize| n.saturating_mul(a);
     let checks = [
         ("gradients0", p.gradients0.len(), times(l.gradients)),
         ("gradients1", p.gradients1.len(), times(l.gradients)),
