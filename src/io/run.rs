@@ -27,6 +27,11 @@ pub struct Probe {
 enum Quantity {
     Node(fn(&Model, usize) -> f64),
     FrontSpeed,
+    /// Reaction of a rigid body (by the body on the material), component
+    /// 0: x, 1: y, 2: normal sum, 3: tangential sum; N/m.
+    Reaction(usize, usize),
+    /// Displacement of a rigid body, component 0: x, 1: y; m.
+    BodyDisplacement(usize, usize),
     KineticEnergy,
     InternalWork,
 }
@@ -37,6 +42,9 @@ enum Reduce {
     Min,
     Max,
     Sum,
+    /// Mass-weighted mean (e.g. the centre of mass with `x`, `y`, or its
+    /// displacement with `ux`, `uy`).
+    MassMean,
 }
 
 /// Quantities a probe can read at a node, with their units.
@@ -97,6 +105,8 @@ pub fn unit_of(q: &str) -> &'static str {
     match q {
         "kinetic_energy" | "internal_work" => "J/m",
         "front_speed" => "m/s",
+        "reaction_x" | "reaction_y" | "reaction_normal" | "reaction_tangential" => "N/m",
+        "body_ux" | "body_uy" => "m",
         "min_altitude" => "m",
         "min_angle_deg" => "°",
         _ => NODE_QUANTITIES
@@ -117,9 +127,29 @@ impl Probe {
             "kinetic_energy" => Quantity::KineticEnergy,
             "internal_work" => Quantity::InternalWork,
             "front_speed" => Quantity::FrontSpeed,
+            q @ ("reaction_x" | "reaction_y" | "reaction_normal" | "reaction_tangential" | "body_ux"
+            | "body_uy") => {
+                let body = spec
+                    .body
+                    .as_deref()
+                    .ok_or_else(|| bad(format!("quantity `{q}` needs `body = \"<rigid body name>\"`")))?;
+                let k = s
+                    .rigid_bodies
+                    .iter()
+                    .position(|b| b.name == body)
+                    .ok_or_else(|| bad(format!("no rigid body named `{body}`")))?;
+                match q {
+                    "reaction_x" => Quantity::Reaction(k, 0),
+                    "reaction_y" => Quantity::Reaction(k, 1),
+                    "reaction_normal" => Quantity::Reaction(k, 2),
+                    "reaction_tangential" => Quantity::Reaction(k, 3),
+                    "body_ux" => Quantity::BodyDisplacement(k, 0),
+                    _ => Quantity::BodyDisplacement(k, 1),
+                }
+            }
             q => Quantity::Node(node_quantity(q).ok_or_else(|| {
                 bad(format!(
-                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, {}",
+                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, reaction_x, reaction_y, reaction_normal, reaction_tangential, body_ux, body_uy, {}",
                     NODE_QUANTITIES.map(|q| q.0).join(", ")
                 ))
             })?),
@@ -129,9 +159,10 @@ impl Probe {
             "min" => Reduce::Min,
             "max" => Reduce::Max,
             "sum" => Reduce::Sum,
+            "mass_mean" => Reduce::MassMean,
             r => {
                 return Err(bad(format!(
-                    "unknown reduce `{r}`; use mean, min, max or sum"
+                    "unknown reduce `{r}`; use mean, mass_mean, min, max or sum"
                 )))
             }
         };
@@ -149,6 +180,13 @@ impl Probe {
         match self.quantity {
             Quantity::KineticEnergy => m.kinetic_energy(),
             Quantity::InternalWork => m.internal_work(),
+            Quantity::Reaction(k, c) => {
+                let r = m.rigid_body_reaction(k).unwrap_or_default();
+                [r.force[0], r.force[1], r.normal, r.tangential][c]
+            }
+            Quantity::BodyDisplacement(k, c) => {
+                m.rigid_bodies().bodies()[k].displacement(m.time())[c]
+            }
             Quantity::FrontSpeed => {
                 // Speed of the headmost node (largest x) of the set.
                 let x = m.positions();
@@ -166,6 +204,11 @@ impl Probe {
                 match self.reduce {
                     Reduce::Mean => it.sum::<f64>() / self.nodes.len() as f64,
                     Reduce::Sum => it.sum(),
+                    Reduce::MassMean => {
+                        let w = m.masses();
+                        let tot: f64 = self.nodes.iter().map(|&j| w[j]).sum();
+                        self.nodes.iter().map(|&j| w[j] * f(m, j)).sum::<f64>() / tot
+                    }
                     Reduce::Min => it.fold(f64::INFINITY, f64::min),
                     Reduce::Max => it.fold(f64::NEG_INFINITY, f64::max),
                 }

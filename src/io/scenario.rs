@@ -71,6 +71,9 @@ pub struct Scenario {
     /// Analytic references of probes, as expressions of `t`.
     #[serde(default)]
     pub reference: BTreeMap<String, String>,
+    /// Rigid boundaries (contact with friction).
+    #[serde(default)]
+    pub rigid_bodies: Vec<RigidBodySpec>,
     /// Extra outputs.
     #[serde(default)]
     pub output: OutputSpec,
@@ -192,6 +195,30 @@ pub enum NodeSetSpec {
     One(NodeBox),
     /// A union of boxes.
     Union(Vec<NodeBox>),
+}
+
+/// One `[[rigid_bodies]]` entry: a polyline (open: the material is on its
+/// left walking from the first point to the last) or a closed polygon (a
+/// solid rigid region), fixed or translating.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodySpec {
+    /// Name (for probes).
+    pub name: String,
+    /// Points, m.
+    pub points: Vec<[f64; 2]>,
+    /// Closed polygon (default false: open polyline).
+    #[serde(default)]
+    pub closed: bool,
+    /// Coulomb friction coefficient with the material (default 0).
+    #[serde(default)]
+    pub friction: f64,
+    /// Constant velocity, m/s (default fixed).
+    #[serde(default)]
+    pub velocity: Option<[f64; 2]>,
+    /// Velocity table `[[t, vx, vy], ...]` (s, m/s), linear in between.
+    #[serde(default)]
+    pub velocity_table: Option<Vec<[f64; 3]>>,
 }
 
 /// `[output]`.
@@ -370,6 +397,9 @@ pub struct ProbeSpec {
     /// `equivalent_plastic_strain`, `kinetic_energy` (J/m), `internal_work`
     /// (J/m), `mass` (kg/m).
     pub quantity: String,
+    /// Rigid body of the `reaction_*` and `body_*` quantities.
+    #[serde(default)]
+    pub body: Option<String>,
     /// Reduction over the nodes: `mean` (mass-weighted for positions,
     /// displacements and velocities is NOT applied: arithmetic mean), `min`,
     /// `max`, `sum`.
@@ -699,6 +729,25 @@ impl Scenario {
             if let Some(c) = m.wave_speed {
                 g.set_wave_speed(c)?;
             }
+        }
+        for rb in &self.rigid_bodies {
+            use crate::solver::contact::{Motion, RigidBody};
+            let motion = match (&rb.velocity, &rb.velocity_table) {
+                (Some(_), Some(_)) => {
+                    return Err(self.err(format!(
+                        "rigid_bodies `{}`: give `velocity` or `velocity_table`, not both",
+                        rb.name
+                    )))
+                }
+                (Some(v), None) => Motion::Velocity(*v),
+                (None, Some(t)) => Motion::Table(t.iter().map(|r| (r[0], [r[1], r[2]])).collect()),
+                (None, None) => Motion::Fixed,
+            };
+            let body = RigidBody::new(&rb.name, rb.points.clone(), rb.closed, rb.friction, motion)
+                .map_err(|e| self.err(e.to_string()))?;
+            model
+                .add_rigid_body(body)
+                .map_err(|e| self.err(e.to_string()))?;
         }
         for (k, f) in self.force.iter().enumerate() {
             for j in self.node_set(&f.nodes, &x)? {
