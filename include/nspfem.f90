@@ -52,6 +52,21 @@ module nspfem
     integer(c_int32_t) :: retries
   end type nspfem_step_info
 
+  ! Contact force of the last step on one rigid body (nspfem_reaction).
+  type, bind(c) :: nspfem_reaction
+    real(c_double) :: fx, fy          ! force of the body on the material, N/m
+    real(c_double) :: normal, tangential
+    integer(c_size_t) :: contacts, pushed
+  end type nspfem_reaction
+
+  ! What one mesh optimisation did (nspfem_optimisation_report).
+  type, bind(c) :: nspfem_optimisation_report
+    integer(c_int32_t) :: iterations
+    real(c_double) :: max_move         ! m
+    integer(c_size_t) :: outside
+    real(c_double) :: h_min_before, h_min_after   ! m
+  end type nspfem_optimisation_report
+
   interface
     ! --- library, errors ----------------------------------------------------
     function nspfem_version() bind(c, name="nspfem_version")
@@ -436,6 +451,86 @@ module nspfem
       integer(c_int32_t), dimension(*), intent(out) :: out
       integer(c_size_t), value :: len
       integer(c_int) :: nspfem_model_get_triangles
+    end function
+
+    ! --- model: rigid contact boundaries, mesh optimisation -----------------
+    function nspfem_model_add_rigid_body(model, name, points, n_points, closed, friction, vx, vy, index) &
+        bind(c, name="nspfem_model_add_rigid_body")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double, c_int8_t
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), dimension(*), intent(in) :: points
+      integer(c_size_t), value :: n_points
+      integer(c_int8_t), value :: closed
+      real(c_double), value :: friction, vx, vy
+      integer(c_size_t), intent(out) :: index
+      integer(c_int) :: nspfem_model_add_rigid_body
+    end function
+    function nspfem_model_add_rigid_body_table(model, name, points, n_points, closed, friction, &
+        times, velocities, n_times, index) bind(c, name="nspfem_model_add_rigid_body_table")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double, c_int8_t
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), dimension(*), intent(in) :: points
+      integer(c_size_t), value :: n_points
+      integer(c_int8_t), value :: closed
+      real(c_double), value :: friction
+      real(c_double), dimension(*), intent(in) :: times, velocities
+      integer(c_size_t), value :: n_times
+      integer(c_size_t), intent(out) :: index
+      integer(c_int) :: nspfem_model_add_rigid_body_table
+    end function
+    function nspfem_model_n_rigid_bodies(model, count) bind(c, name="nspfem_model_n_rigid_bodies")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out) :: count
+      integer(c_int) :: nspfem_model_n_rigid_bodies
+    end function
+    function nspfem_model_rigid_body_n_points(model, index, n_points) bind(c, name="nspfem_model_rigid_body_n_points")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: index
+      integer(c_size_t), intent(out) :: n_points
+      integer(c_int) :: nspfem_model_rigid_body_n_points
+    end function
+    function nspfem_model_get_rigid_body_points(model, index, out, len) &
+        bind(c, name="nspfem_model_get_rigid_body_points")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: index
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_rigid_body_points
+    end function
+    function nspfem_model_get_rigid_body_reaction(model, index, reaction) &
+        bind(c, name="nspfem_model_get_rigid_body_reaction")
+      import :: c_int, c_ptr, c_size_t, nspfem_reaction
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: index
+      type(nspfem_reaction), intent(out) :: reaction
+      integer(c_int) :: nspfem_model_get_rigid_body_reaction
+    end function
+    function nspfem_model_set_optimisation(model, trigger_ratio, omega, max_iterations, tolerance, &
+        min_steps_between) bind(c, name="nspfem_model_set_optimisation")
+      import :: c_int, c_ptr, c_double, c_int32_t, c_int64_t
+      type(c_ptr), value :: model
+      real(c_double), value :: trigger_ratio, omega
+      integer(c_int32_t), value :: max_iterations
+      real(c_double), value :: tolerance
+      integer(c_int64_t), value :: min_steps_between
+      integer(c_int) :: nspfem_model_set_optimisation
+    end function
+    function nspfem_model_optimise_mesh(model, report) bind(c, name="nspfem_model_optimise_mesh")
+      import :: c_int, c_ptr, nspfem_optimisation_report
+      type(c_ptr), value :: model
+      type(nspfem_optimisation_report), intent(out) :: report
+      integer(c_int) :: nspfem_model_optimise_mesh
+    end function
+    function nspfem_model_optimisations(model, count) bind(c, name="nspfem_model_optimisations")
+      import :: c_int, c_ptr, c_int64_t
+      type(c_ptr), value :: model
+      integer(c_int64_t), intent(out) :: count
+      integer(c_int) :: nspfem_model_optimisations
     end function
 
     function nspfem_strlen(s) bind(c, name="strlen")

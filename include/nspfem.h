@@ -158,6 +158,65 @@ typedef struct nspfem_behaviour nspfem_behaviour;
 typedef struct nspfem_model nspfem_model;
 
 /**
+ * Contact force of the last step on one rigid body (written by
+ * `nspfem_model_get_rigid_body_reaction`).
+ */
+typedef struct nspfem_reaction {
+  /**
+   * Force exerted by the body on the material, x component, N/m (mean
+   * over the step; the force on the body is its opposite).
+   */
+  double fx;
+  /**
+   * Force exerted by the body on the material, y component, N/m.
+   */
+  double fy;
+  /**
+   * Sum of the normal components (≥ 0: pressing), N/m.
+   */
+  double normal;
+  /**
+   * Sum of the tangential components, N/m.
+   */
+  double tangential;
+  /**
+   * Nodes in contact at the end of the step.
+   */
+  size_t contacts;
+  /**
+   * Nodes moved back onto the surface in the step.
+   */
+  size_t pushed;
+} nspfem_reaction;
+
+/**
+ * What one mesh optimisation did (written by `nspfem_model_optimise_mesh`).
+ */
+typedef struct nspfem_optimisation_report {
+  /**
+   * Fixed-point iterations run.
+   */
+  uint32_t iterations;
+  /**
+   * Largest node movement, m.
+   */
+  double max_move;
+  /**
+   * Nodes whose new position lay outside the old triangulation (they kept
+   * their values).
+   */
+  size_t outside;
+  /**
+   * Smallest triangle altitude before, m.
+   */
+  double h_min_before;
+  /**
+   * Smallest triangle altitude after, m.
+   */
+  double h_min_after;
+} nspfem_optimisation_report;
+
+/**
  * What one step did (written by `nspfem_model_step`).
  */
 typedef struct nspfem_step_info {
@@ -278,6 +337,101 @@ enum nspfem_status nspfem_behaviour_parameter_default(const struct nspfem_behavi
 enum nspfem_status nspfem_behaviour_set_parameter(const struct nspfem_behaviour *behaviour,
                                                   const char *name,
                                                   double value);
+
+/**
+ * Adds a rigid body named `name` whose boundary is the polyline through the
+ * `n_points` points `points` (m, `x0, y0, x1, …`: their position now),
+ * closed (`closed` = 1, a polygon; the material stays outside) or open
+ * (`closed` = 0, the material stays on the left of the direction of travel),
+ * with Coulomb friction coefficient `friction` (≥ 0; 0: frictionless),
+ * moving at the constant velocity `(vx, vy)` (m/s; 0, 0: fixed). Writes its
+ * index (0, 1, …) to `*index`. The points are copied.
+ */
+enum nspfem_status nspfem_model_add_rigid_body(struct nspfem_model *model,
+                                               const char *name,
+                                               const double *points,
+                                               size_t n_points,
+                                               uint8_t closed,
+                                               double friction,
+                                               double vx,
+                                               double vy,
+                                               size_t *index);
+
+/**
+ * As `nspfem_model_add_rigid_body`, with a velocity interpolated linearly
+ * in a table: `times` holds `n_times` increasing times (s) and
+ * `velocities` the `2 * n_times` velocities `vx0, vy0, vx1, …` (m/s); the
+ * velocity is constant before the first time and after the last.
+ */
+enum nspfem_status nspfem_model_add_rigid_body_table(struct nspfem_model *model,
+                                                     const char *name,
+                                                     const double *points,
+                                                     size_t n_points,
+                                                     uint8_t closed,
+                                                     double friction,
+                                                     const double *times,
+                                                     const double *velocities,
+                                                     size_t n_times,
+                                                     size_t *index);
+
+/**
+ * Writes the number of rigid bodies to `*count`.
+ */
+enum nspfem_status nspfem_model_n_rigid_bodies(const struct nspfem_model *model, size_t *count);
+
+/**
+ * Writes to `*n_points` the number of points of rigid body `index`.
+ */
+enum nspfem_status nspfem_model_rigid_body_n_points(const struct nspfem_model *model,
+                                                    size_t index,
+                                                    size_t *n_points);
+
+/**
+ * Writes the current points of rigid body `index` (m, `x0, y0, …`) into
+ * `out` (`len` = 2 × `nspfem_model_rigid_body_n_points`).
+ */
+enum nspfem_status nspfem_model_get_rigid_body_points(const struct nspfem_model *model,
+                                                      size_t index,
+                                                      double *out,
+                                                      size_t len);
+
+/**
+ * Writes the contact reaction of rigid body `index` over the last step to
+ * `*reaction`.
+ */
+enum nspfem_status nspfem_model_get_rigid_body_reaction(const struct nspfem_model *model,
+                                                        size_t index,
+                                                        struct nspfem_reaction *reaction);
+
+/**
+ * Sets the mesh optimisation: automatic when the time step falls below
+ * `dt0 / trigger_ratio` (`trigger_ratio` ≥ 0; 0: never; default 10), at
+ * least `min_steps_between` steps apart (default 50); relaxation `omega` in
+ * (0, 1] (default 0.8), at most `max_iterations` fixed-point iterations
+ * (default 20), stopping when no node moves more than `tolerance` × the
+ * spacing (default 1e-3).
+ */
+enum nspfem_status nspfem_model_set_optimisation(struct nspfem_model *model,
+                                                 double trigger_ratio,
+                                                 double omega,
+                                                 uint32_t max_iterations,
+                                                 double tolerance,
+                                                 uint64_t min_steps_between);
+
+/**
+ * Optimises the mesh now (smoothing of the interior nodes, transfer of the
+ * nodal fields, re-integration of the stress, new mesh and time step) and,
+ * when `report` is not NULL, writes what it did to `*report`. On failure
+ * the model is as before.
+ */
+enum nspfem_status nspfem_model_optimise_mesh(struct nspfem_model *model,
+                                              struct nspfem_optimisation_report *report);
+
+/**
+ * Writes to `*count` how many times the mesh was optimised (automatically
+ * or by `nspfem_model_optimise_mesh`).
+ */
+enum nspfem_status nspfem_model_optimisations(const struct nspfem_model *model, uint64_t *count);
 
 /**
  * The message of the last failed call on the calling thread (an empty string

@@ -131,6 +131,41 @@ pub extern "C" fn nspfem_behaviour_load_mfront(
     }}
 }
 
+/// Loads an MFront behaviour as `nspfem_behaviour_load_mfront` does, through
+/// the backend named by `backend`: `"native"` (nspfem's own reader; NULL
+/// means it too) or `"mgis"` (an installed MGIS, in an nspfem built with the
+/// cargo feature `mgis`). Both give the same names, sizes, results and
+/// errors.
+///
+/// Reads the NUL-terminated strings. On failure `*out` is not written:
+/// `NSPFEM_STATUS_LIBRARY` as for `nspfem_behaviour_load_mfront`,
+/// `NSPFEM_STATUS_INVALID_INPUT` for an unknown backend or for `"mgis"` in a
+/// build without the feature.
+#[no_mangle]
+pub extern "C" fn nspfem_behaviour_load_mfront_backend(
+    library: *const c_char,
+    name: *const c_char,
+    hypothesis: *const c_char,
+    backend: *const c_char,
+    out: *mut *mut nspfem_behaviour,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let library = try_str!(library, "library");
+        let name = try_str!(name, "name");
+        let hypothesis = try_str!(hypothesis, "hypothesis");
+        let backend = if backend.is_null() { "native" } else { try_str!(backend, "backend") };
+        let out = check_out!(out, "out");
+        let b = crate::material::load_mfront_behaviour(
+            backend,
+            std::path::Path::new(library),
+            name,
+            hypothesis,
+        )?;
+        write_out!(out, new_handle(b));
+        Ok(())
+    }}
+}
+
 fn load_mfront(library: &str, name: &str, hypothesis: &str) -> Result<Arc<dyn Behaviour>, Failure> {
     Ok(crate::material::mfront::load_behaviour(
         std::path::Path::new(library),

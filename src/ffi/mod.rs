@@ -32,10 +32,12 @@ pub mod panic;
 #[macro_use]
 mod macros;
 pub mod behaviour;
+pub mod contact;
 pub mod error;
 pub mod model;
 
 pub use behaviour::*;
+pub use contact::*;
 pub use error::*;
 pub use model::*;
 

@@ -39,13 +39,16 @@ impl nspfem_model {
     pub fn model(&self) -> &Model {
         &self.inner
     }
+    pub(crate) fn inner_mut(&mut self) -> &mut Model {
+        &mut self.inner
+    }
 }
 
 fn pairs(flat: &[f64]) -> Vec<[f64; 2]> {
     flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
-fn check_all_finite(name: &str, values: &[f64]) -> Result<(), Failure> {
+pub(crate) fn check_all_finite(name: &str, values: &[f64]) -> Result<(), Failure> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(Failure::new(
