@@ -125,6 +125,9 @@ fn introspection_drucker_prager_and_mohr_coulomb() {
         [("Temperature", 1)]
     );
     let dpm = dp.metadata();
+    let summary = dpm.summary();
+    println!("{summary}");
+    assert!(summary.contains("Cohesion (1)") && summary.contains("EquivalentPlasticStrain (1)"));
     assert_eq!(dpm.author, "Thomas Nagel");
     let iter_max = dpm.parameters.iter().find(|p| p.name == "iterMax").unwrap();
     assert_eq!((iter_max.kind, iter_max.default), ("ushort", 100.0));
