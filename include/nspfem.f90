@@ -104,6 +104,13 @@ module nspfem
       type(c_ptr), intent(out) :: out
       integer(c_int) :: nspfem_behaviour_load_mfront
     end function
+    function nspfem_behaviour_load_mfront_backend(library, name, hypothesis, backend, out) &
+        bind(c, name="nspfem_behaviour_load_mfront_backend")
+      import :: c_int, c_char, c_ptr
+      character(kind=c_char), dimension(*), intent(in) :: library, name, hypothesis, backend
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_behaviour_load_mfront_backend
+    end function
     subroutine nspfem_behaviour_free(behaviour) bind(c, name="nspfem_behaviour_free")
       import :: c_ptr
       type(c_ptr), value :: behaviour

@@ -271,6 +271,24 @@ enum nspfem_status nspfem_behaviour_load_mfront(const char *library,
                                                 struct nspfem_behaviour **out);
 
 /**
+ * Loads an MFront behaviour as `nspfem_behaviour_load_mfront` does, through
+ * the backend named by `backend`: `"native"` (nspfem's own reader; NULL
+ * means it too) or `"mgis"` (an installed MGIS, in an nspfem built with the
+ * cargo feature `mgis`). Both give the same names, sizes, results and
+ * errors.
+ *
+ * Reads the NUL-terminated strings. On failure `*out` is not written:
+ * `NSPFEM_STATUS_LIBRARY` as for `nspfem_behaviour_load_mfront`,
+ * `NSPFEM_STATUS_INVALID_INPUT` for an unknown backend or for `"mgis"` in a
+ * build without the feature.
+ */
+enum nspfem_status nspfem_behaviour_load_mfront_backend(const char *library,
+                                                        const char *name,
+                                                        const char *hypothesis,
+                                                        const char *backend,
+                                                        struct nspfem_behaviour **out);
+
+/**
  * Frees a behaviour handle. NULL is a no-op. Models that use the behaviour
  * keep it alive.
  */

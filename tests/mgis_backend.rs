@@ -231,16 +231,13 @@ mod with_mgis {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
-    /// The strain of point `p` at step `k` of `steps`: out along direction
-    /// `p` to a peak, then back.
+    /// The strain of point `p` (of 16 directions) at step `k` of `steps`:
+    /// out along its direction to a peak, then 60 % back.
     fn strain(p: usize, k: usize, steps: usize, peak: f64) -> [f64; 4] {
         let a = std::f64::consts::PI * p as f64 / 8.0;
-        let dir = [
-            a.cos() - 0.3,
-            -0.5 * a.sin() - 0.2,
-            0.0,
-            0.8 * (2.0 * a).sin(),
-        ];
+        // Mostly deviatoric, mildly compressive: plastic flow away from the
+        // apex of the cones.
+        let dir = [a.cos() - 0.3, -a.cos() - 0.3, 0.0, 1.2 * a.sin()];
         let half = steps / 2;
         let s = if k <= half {
             k as f64 / half as f64

@@ -1,0 +1,122 @@
+//! The backend flag of the C API, `nspfem_behaviour_load_mfront_backend`:
+//! `"native"` (or NULL) always works; `"mgis"` gives the MGIS backend with
+//! the same names, sizes and errors in a build with the `mgis` feature, and
+//! a clear `NSPFEM_STATUS_INVALID_INPUT` without it; an unknown backend is
+//! refused, naming the valid ones.
+
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::ptr::{null, null_mut};
+
+use nspfem::ffi::*;
+
+fn ogs_lib() -> Option<PathBuf> {
+    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
+    let path = std::env::var_os("NSPFEM_OGS_LIB")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
+        });
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(
+        !required,
+        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
+        path.display()
+    );
+    println!(
+        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
+        path.display()
+    );
+    None
+}
+
+fn last_error() -> String {
+    let mut need = 0usize;
+    let mut buf = vec![0 as std::os::raw::c_char; 4096];
+    assert_eq!(
+        nspfem_last_error_copy(buf.as_mut_ptr(), buf.len(), &mut need),
+        nspfem_status::Ok
+    );
+    buf[..need - 1].iter().map(|&c| c as u8 as char).collect()
+}
+
+fn load(
+    lib: &Path,
+    name: &str,
+    backend: Option<&str>,
+) -> (nspfem_status, *mut nspfem_behaviour, String) {
+    let l = CString::new(lib.to_str().unwrap()).unwrap();
+    let n = CString::new(name).unwrap();
+    let be = backend.map(|b| CString::new(b).unwrap());
+    let mut out = null_mut();
+    let s = nspfem_behaviour_load_mfront_backend(
+        l.as_ptr(),
+        n.as_ptr(),
+        c"PlaneStrain".as_ptr(),
+        be.as_ref().map_or(null(), |b| b.as_ptr()),
+        &mut out,
+    );
+    let e = if s == nspfem_status::Ok {
+        String::new()
+    } else {
+        last_error()
+    };
+    (s, out, e)
+}
+
+fn sizes(b: *const nspfem_behaviour) -> Vec<usize> {
+    let mut out = Vec::new();
+    for kind in [
+        nspfem_variable_kind::MaterialProperty,
+        nspfem_variable_kind::InternalStateVariable,
+        nspfem_variable_kind::ExternalStateVariable,
+        nspfem_variable_kind::Parameter,
+    ] {
+        let mut n = 0;
+        assert_eq!(
+            nspfem_behaviour_count(b, kind as i32, &mut n),
+            nspfem_status::Ok
+        );
+        out.push(n);
+    }
+    out
+}
+
+#[test]
+fn backend_flag_of_the_c_api() {
+    let Some(lib) = ogs_lib() else { return };
+    // NULL and "native" are the native loader.
+    let (s, native, e) = load(&lib, "DruckerPrager", None);
+    assert_eq!(s, nspfem_status::Ok, "{e}");
+    let (s, native2, e) = load(&lib, "DruckerPrager", Some("native"));
+    assert_eq!(s, nspfem_status::Ok, "{e}");
+    assert_eq!(sizes(native), sizes(native2));
+    // An unknown backend.
+    let (s, b, e) = load(&lib, "DruckerPrager", Some("magic"));
+    assert_eq!(s, nspfem_status::InvalidInput);
+    assert!(b.is_null());
+    assert!(
+        e.contains("unknown MFront backend `magic`") && e.contains("native, mgis"),
+        "{e}"
+    );
+    // "mgis".
+    let (s, m, e) = load(&lib, "DruckerPrager", Some("mgis"));
+    if cfg!(feature = "mgis") {
+        assert_eq!(s, nspfem_status::Ok, "{e}");
+        assert_eq!(sizes(m), sizes(native));
+        let (sn, _, en) = load(&lib, "NoSuchBehaviour", Some("native"));
+        let (sm, _, em) = load(&lib, "NoSuchBehaviour", Some("mgis"));
+        assert_eq!((sn, en), (sm, em), "same status and message");
+        nspfem_behaviour_free(m);
+        println!("C API: backend \"mgis\" loads DruckerPrager with the native sizes and errors");
+    } else {
+        assert_eq!(s, nspfem_status::InvalidInput);
+        assert!(m.is_null());
+        assert!(e.contains("without the `mgis` cargo feature"), "{e}");
+        println!("skipped: built without the mgis feature (checked that \"mgis\" says so: {e})");
+    }
+    nspfem_behaviour_free(native);
+    nspfem_behaviour_free(native2);
+}

@@ -1,0 +1,173 @@
+//! Integration cost per node, native loader against the MGIS backend
+//! (feature `mgis`), with the ogs library's StandardElasticityBrick and
+//! DruckerPrager (on its yield surface), through the model's material-group
+//! path (`MaterialGroup::integrate`: strain update, state copies,
+//! `integrate_parallel`), on 1 thread and on 2 threads (rayon pools).
+//! The two backends are measured alternately, best of 5, so that a shared
+//! machine's load hits both alike. Printed in ns per node.
+//!
+//! Run with
+//! `cargo test --release --features mgis --test mgis_throughput -- --nocapture`.
+//! Built without the feature, it prints `skipped: built without the mgis
+//! feature`.
+
+#[cfg(not(feature = "mgis"))]
+#[test]
+fn mgis_throughput() {
+    println!("skipped: built without the mgis feature");
+}
+
+#[cfg(feature = "mgis")]
+mod with_mgis {
+    use std::path::{Path, PathBuf};
+    use std::sync::Arc;
+    use std::time::Instant;
+
+    use nspfem::material::{load_mfront_behaviour, Behaviour, MaterialGroup, PropertyValue};
+
+    fn ogs_lib() -> Option<PathBuf> {
+        let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
+        let path = std::env::var_os("NSPFEM_OGS_LIB")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| {
+                Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
+            });
+        if path.is_file() {
+            return Some(path);
+        }
+        assert!(
+            !required,
+            "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
+            path.display()
+        );
+        println!(
+            "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
+            path.display()
+        );
+        None
+    }
+
+    fn props(list: &[(&str, f64)]) -> Vec<(String, PropertyValue)> {
+        list.iter()
+            .map(|(n, v)| (n.to_string(), PropertyValue::Uniform(*v)))
+            .collect()
+    }
+
+    /// A group of `n` nodes, preloaded by `preload` committed steps, and the
+    /// increment it integrates.
+    struct Bench {
+        g: MaterialGroup,
+        deps: Vec<[f64; 3]>,
+    }
+
+    impl Bench {
+        fn new(
+            b: Arc<dyn Behaviour>,
+            p: &[(String, PropertyValue)],
+            n: usize,
+            preload: usize,
+        ) -> Bench {
+            let mut g = MaterialGroup::new("m", b, 2000.0, (0..n).collect(), p).unwrap();
+            let deps = vec![[-1e-5, 0.0, 2e-4]; n];
+            for _ in 0..preload {
+                g.integrate(1e-3, &deps).unwrap();
+                g.commit();
+            }
+            Bench { g, deps }
+        }
+
+        /// ns per node of `reps` integrations (not committed: the same
+        /// increment from the same state every time) in `pool`.
+        fn time(&mut self, pool: &rayon::ThreadPool, reps: usize) -> f64 {
+            let n = self.deps.len();
+            pool.install(|| {
+                self.g.integrate(1e-3, &self.deps).unwrap();
+                let t = Instant::now();
+                for _ in 0..reps {
+                    self.g.integrate(1e-3, &self.deps).unwrap();
+                }
+                t.elapsed().as_secs_f64() * 1e9 / (reps * n) as f64
+            })
+        }
+    }
+
+    #[test]
+    fn integration_cost_native_vs_mgis() {
+        let Some(lib) = ogs_lib() else { return };
+        let n = 20_000;
+        let reps = 10;
+        let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
+            .into_iter()
+            .map(|t| {
+                (
+                    t,
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(t)
+                        .build()
+                        .unwrap(),
+                )
+            })
+            .collect();
+        let elastic = props(&[("YoungModulus", 1e6), ("PoissonRatio", 0.3)]);
+        let dp = props(&[
+            ("YoungModulus", 1e6),
+            ("PoissonRatio", 0.3),
+            ("Cohesion", 1e3),
+            ("FrictionParameter", 0.1),
+            ("DilatancyParameter", 0.05),
+        ]);
+        let cases: [(&str, &str, &[(String, PropertyValue)], usize); 2] = [
+            (
+                "StandardElasticityBrick",
+                "StandardElasticityBrick",
+                &elastic,
+                0,
+            ),
+            ("DruckerPrager (plastic)", "DruckerPrager", &dp, 30),
+        ];
+        let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+        println!(
+            "integration cost: {n} nodes, {} hardware threads, load average {}",
+            std::thread::available_parallelism().map_or(1, |n| n.get()),
+            load.split_whitespace()
+                .take(3)
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        for (label, name, p, preload) in cases {
+            let mut benches: Vec<(&str, Bench)> = ["native", "mgis"]
+                .into_iter()
+                .map(|backend| {
+                    let b = load_mfront_behaviour(backend, &lib, name, "PlaneStrain")
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    (backend, Bench::new(b, p, n, preload))
+                })
+                .collect();
+            // Same state after preloading, bit for bit.
+            for j in [0, n / 2, n - 1] {
+                let (a, b) = (benches[0].1.g.stress(j), benches[1].1.g.stress(j));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(a), bits(b));
+            }
+            // best[backend][pool]
+            let mut best = [[f64::INFINITY; 2]; 2];
+            for _ in 0..5 {
+                for (k, (_, pool)) in pools.iter().enumerate() {
+                    for (i, (_, bench)) in benches.iter_mut().enumerate() {
+                        best[i][k] = best[i][k].min(bench.time(pool, reps));
+                    }
+                }
+            }
+            for (k, (t, _)) in pools.iter().enumerate() {
+                println!(
+                    "cost {label}, {t} thread{}: native {:.0} ns/node, MGIS {:.0} ns/node (MGIS/native {:.3})",
+                    if *t == 1 { "" } else { "s" },
+                    best[0][k],
+                    best[1][k],
+                    best[1][k] / best[0][k]
+                );
+            }
+            assert!(best.iter().flatten().all(|x| x.is_finite()));
+        }
+    }
+}
