@@ -11,7 +11,7 @@ use crate::solver::Model;
 
 /// Draws the kept triangles of `m` at their current positions, each filled
 /// with the colour of the mean of `field` over its three nodes (viridis, from
-/// the field's minimum to its maximum), into `path`.
+/// the field's minimum to its 98th percentile), into `path`.
 pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64) -> Result<()> {
     if !font_available() {
         return Err(Error::Output {
@@ -25,11 +25,14 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     };
     let x = m.positions();
     let values: Vec<f64> = (0..m.n_nodes()).map(|j| field(m, j)).collect();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in &values {
-        lo = lo.min(*v);
-        hi = hi.max(*v);
-    }
+    // Colour range: the minimum to the 98th percentile, so that a few
+    // extreme nodes (e.g. sheared against a fixed base) do not wash out the
+    // shear bands; values above are drawn in the top colour.
+    let mut sorted = values.clone();
+    sorted.sort_by(f64::total_cmp);
+    let lo = sorted[0];
+    let mut hi = sorted[((sorted.len() - 1) as f64 * 0.98) as usize];
+    let vmax = sorted[sorted.len() - 1];
     if hi.is_nan() || hi <= lo {
         hi = lo + 1.0;
     }
@@ -48,7 +51,7 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     let root = BitMapBackend::new(path, (w, hgt)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let title = format!(
-        "t = {:.3} s, {name} from {lo:.3e} (dark) to {hi:.3e} (yellow)",
+        "t = {:.3} s, {name}: {lo:.3} (dark) to {hi:.3} (yellow: 98th percentile and above; max {vmax:.3})",
         m.time()
     );
     let mut chart = ChartBuilder::on(&root)
@@ -70,7 +73,7 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     chart
         .draw_series(m.mesh().triangles().iter().map(|t| {
             let v = t.iter().map(|&i| values[i as usize]).sum::<f64>() / 3.0;
-            let c = map.get_color_normalized(v, lo, hi);
+            let c = map.get_color_normalized(v.min(hi), lo, hi);
             let pts: Vec<(f64, f64)> = t
                 .iter()
                 .map(|&i| (x[i as usize][0], x[i as usize][1]))
