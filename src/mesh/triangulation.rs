@@ -79,9 +79,13 @@ pub(crate) fn delaunay(
             continue;
         };
         let (c, dd) = (c.data().id, e2.data().id);
+        // Most edges were already in the previous mesh: test that first.
+        if had_edge(a, b) || !had_edge(c, dd) {
+            continue;
+        }
         let p = |i: u32| x[i as usize];
         let margin = angle(p(c), p(a), p(b)) + angle(p(dd), p(a), p(b)) - std::f64::consts::PI;
-        if margin.abs() >= tol || !had_edge(c, dd) || had_edge(a, b) {
+        if margin.abs() >= tol {
             continue;
         }
         // Quad a → dd → b → c (counter-clockwise); diagonal c–dd.
