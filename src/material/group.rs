@@ -142,11 +142,13 @@ impl MaterialGroup {
                     c_max = c_max.max(c);
                     self.wave_speed_source = src;
                 }
-                Some((c, _)) => return Err(Error::invalid(format!(
+                Some((c, _)) => {
+                    return Err(Error::invalid(format!(
                     "material `{}`: the wave speed at group node {i} (global node {}) is {c} m/s; \
                          check YoungModulus and PoissonRatio",
                     self.name, self.nodes[i]
-                ))),
+                )))
+                }
                 None => {
                     return Err(Error::invalid(format!(
                         "material `{}`: behaviour `{}` reports no wave speed; give one \
@@ -374,7 +376,13 @@ impl MaterialGroup {
 
     /// Sets the start-of-step gradients, stress and internal state variables
     /// of group node `i` (used by the mesh optimisation's field transfer).
-    pub(crate) fn set_point_state(&mut self, i: usize, gradients: &[f64], stress: &[f64], isv: &[f64]) {
+    pub(crate) fn set_point_state(
+        &mut self,
+        i: usize,
+        gradients: &[f64],
+        stress: &[f64],
+        isv: &[f64],
+    ) {
         let (g, n) = (self.sizes.gradients, self.sizes.isv);
         self.s0.gradients[i * g..(i + 1) * g].copy_from_slice(gradients);
         self.s0.stress[i * g..(i + 1) * g].copy_from_slice(stress);
