@@ -78,6 +78,7 @@ pub struct Mesh {
     h_min: f64,
     last_triangulation: std::time::Duration,
     flips: usize,
+    tri_scratch: triangulation::Scratch,
 }
 
 impl Mesh {
@@ -149,7 +150,7 @@ impl Mesh {
             }
             _ => None,
         };
-        self.flips = triangulation::delaunay(x, &mut self.delaunay, keep)?;
+        self.flips = triangulation::delaunay(x, &mut self.delaunay, keep, &mut self.tri_scratch)?;
         self.last_triangulation = t0.elapsed();
         self.alpha_filter(x);
         if self.triangles.is_empty() {

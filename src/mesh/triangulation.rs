@@ -20,6 +20,13 @@ impl HasPosition for NodeVertex {
 
 /// Hysteresis of [`delaunay`]: the tolerance (radians) and whether the
 /// previous mesh had the edge between two nodes.
+/// Buffers of [`delaunay`] kept between rebuilds.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch {
+    slot: Vec<u32>,
+    flipped: Vec<bool>,
+}
+
 pub(crate) type KeepEdge<'a> = (f64, &'a dyn Fn(u32, u32) -> bool);
 
 /// Delaunay triangles of `x` (counter-clockwise node indices) into `out`.
@@ -37,7 +44,10 @@ pub(crate) fn delaunay(
     x: &[[f64; 2]],
     out: &mut Vec<[u32; 3]>,
     keep_edge: Option<KeepEdge<'_>>,
+    scratch: &mut Scratch,
 ) -> Result<usize> {
+    // spade takes its vertices by value and builds its own structure: these
+    // two allocations per rebuild are spade's; every other buffer is reused.
     let vertices: Vec<NodeVertex> = x
         .iter()
         .enumerate()
@@ -50,7 +60,9 @@ pub(crate) fn delaunay(
         .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))?;
     out.clear();
     out.reserve(dt.num_inner_faces());
-    let mut slot = vec![u32::MAX; dt.num_all_faces()];
+    let slot = &mut scratch.slot;
+    slot.clear();
+    slot.resize(dt.num_all_faces(), u32::MAX);
     for f in dt.inner_faces() {
         let v = f.vertices();
         slot[f.fix().index()] = out.len() as u32;
@@ -59,7 +71,9 @@ pub(crate) fn delaunay(
     let Some((tol, had_edge)) = keep_edge else {
         return Ok(0);
     };
-    let mut flipped = vec![false; out.len()];
+    let flipped = &mut scratch.flipped;
+    flipped.clear();
+    flipped.resize(out.len(), false);
     let mut flips = 0;
     for e in dt.undirected_edges() {
         let d = e.as_directed();
