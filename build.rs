@@ -99,19 +99,27 @@ mod mgis {
             if let Some(f) = s.at("MGIS_DIR", &d) {
                 return f;
             }
-            fail(&s, Some(&d));
+            fail(&s, Some(&d), &[]);
         }
+        let mut unset = vec!["MGIS_DIR".to_string()];
         let mut prefixes: Vec<(String, PathBuf)> = Vec::new();
         for var in ["CMAKE_PREFIX_PATH", "CONDA_PREFIX"] {
-            if let Some(v) = env::var_os(var) {
-                for p in env::split_paths(&v) {
-                    if !p.as_os_str().is_empty() {
-                        prefixes.push((var.to_string(), p));
+            match env::var_os(var) {
+                Some(v) => {
+                    for p in env::split_paths(&v) {
+                        if !p.as_os_str().is_empty() {
+                            prefixes.push((var.to_string(), p));
+                        }
                     }
                 }
+                None => unset.push(var.to_string()),
             }
         }
-        for p in pkg_config_prefixes() {
+        let pc = pkg_config_prefixes();
+        if pc.is_empty() {
+            unset.push("pkg-config (no MFrontGenericInterface or mgis package)".into());
+        }
+        for p in pc {
             prefixes.push(("pkg-config".into(), p));
         }
         for p in ["/usr/local", "/usr", "/opt/mgis"] {
@@ -122,31 +130,39 @@ mod mgis {
                 return f;
             }
         }
-        fail(&s, None)
+        fail(&s, None, &unset)
     }
 
-    fn fail(s: &Search, mgis_dir: Option<&Path>) -> ! {
+    /// Stops the build with one message: what was searched, how to point to
+    /// MGIS.
+    fn fail(s: &Search, mgis_dir: Option<&Path>, unset: &[String]) -> ! {
         let what = match mgis_dir {
             Some(d) => format!(
-                "MGIS_DIR={} has no MGIS installation with C bindings",
+                "MGIS_DIR={} holds no MGIS installation with C bindings",
                 d.display()
             ),
             None => "no MGIS installation with C bindings was found".to_string(),
         };
-        panic!(
-            "\n\nnspfem feature `mgis`: {what}.\n\
-             Looked for {HEADER} and lib/lib{C_LIB}.so (also lib64/) under: {}.\n\
-             Searched: MGIS_DIR, then CMAKE_PREFIX_PATH and CONDA_PREFIX, then pkg-config \
-             (MFrontGenericInterface, mgis), then /usr/local, /usr and /opt/mgis.\n\
-             Point to MGIS with MGIS_DIR=<install prefix> (the folder holding include/MGIS and \
-             lib/; its share/mgis/cmake folder works too), built with -Denable-c-bindings=ON; \
-             or build without `--features mgis`.\n\n",
-            if s.tried.is_empty() {
-                "(nothing)".to_string()
-            } else {
-                s.tried.join(", ")
-            }
+        let tried = if s.tried.is_empty() {
+            "(nothing)".to_string()
+        } else {
+            s.tried.join(", ")
+        };
+        let unset = if unset.is_empty() {
+            String::new()
+        } else {
+            format!(" Not set or not found: {}.", unset.join(", "))
+        };
+        eprintln!(
+            "error: nspfem feature `mgis`: {what}. Looked for {HEADER} and \
+             lib/lib{C_LIB}.so (or lib64/) under: {tried}; the search order is MGIS_DIR, \
+             CMAKE_PREFIX_PATH and CONDA_PREFIX, pkg-config (MFrontGenericInterface, mgis), \
+             /usr/local, /usr, /opt/mgis.{unset} Point to MGIS with MGIS_DIR=<install prefix> \
+             (the folder holding include/MGIS and lib/; its share/mgis/cmake folder works \
+             too) of an MGIS built with -Denable-c-bindings=ON, or build without \
+             `--features mgis`."
         );
+        std::process::exit(1);
     }
 
     pub fn build() {

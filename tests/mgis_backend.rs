@@ -24,7 +24,7 @@ mod with_mgis {
     use std::path::{Path, PathBuf};
     use std::sync::Arc;
 
-    use nspfem::io::Scenario;
+    use nspfem::io::{run_scenario, RunOptions, Scenario};
     use nspfem::material::mfront::MFrontBehaviour;
     use nspfem::material::mgis::MgisBehaviour;
     use nspfem::material::{
@@ -247,88 +247,162 @@ mod with_mgis {
         dir.map(|d| peak * s * d)
     }
 
+    /// Integrates `npts` points along the strain paths with both behaviours
+    /// (alternating one range and `integrate_parallel`, no/elastic/
+    /// consistent tangents), checking every stress, ISV and tangent bit for
+    /// bit. Returns the steps done and the largest equivalent plastic strain.
+    fn compare_paths(
+        name: &str,
+        a: &dyn Behaviour,
+        b: &dyn Behaviour,
+        mp1: &[f64],
+        peak: f64,
+        steps: usize,
+    ) -> (usize, f64) {
+        let npts = 600; // above the parallel chunk, so integrate_parallel splits
+        let sizes = StateSizes::of(a.info());
+        assert_eq!(sizes, StateSizes::of(b.info()));
+        assert_eq!(mp1.len(), sizes.mp);
+        let mp: Vec<f64> = (0..npts).flat_map(|_| mp1.iter().copied()).collect();
+        let mut esv = vec![0.0; sizes.esv * npts];
+        for p in 0..npts {
+            if let Ok((o, 1)) = a.info().external_state_variable("Temperature") {
+                esv[p * sizes.esv + o] = 293.15;
+            }
+        }
+        let rho = vec![2000.0; npts];
+        let (mut sa, mut sb) = (State::new(npts, &sizes), State::new(npts, &sizes));
+        let mut plastic = 0.0f64;
+        let mut done = 0;
+        for k in 1..=steps {
+            for p in 0..npts {
+                let e = strain(p % 16, k, steps, peak * (1.0 + (p / 16) as f64 / 40.0));
+                sa.e1[4 * p..4 * p + 4].copy_from_slice(&e);
+                sb.e1[4 * p..4 * p + 4].copy_from_slice(&e);
+            }
+            let (tangent, want) = match k % 3 {
+                0 => (Tangent::None, false),
+                1 => (Tangent::Consistent, true),
+                _ => (Tangent::Elastic, true),
+            };
+            let parallel = k % 2 == 0;
+            let ra = {
+                let pts = sa.points(&mp, &esv, &rho, want);
+                if parallel {
+                    integrate_parallel(a, &sizes, 0.1, tangent, pts)
+                } else {
+                    a.integrate(0.1, tangent, pts)
+                }
+            };
+            let rb = {
+                let pts = sb.points(&mp, &esv, &rho, want);
+                if parallel {
+                    integrate_parallel(b, &sizes, 0.1, tangent, pts)
+                } else {
+                    b.integrate(0.1, tangent, pts)
+                }
+            };
+            assert_eq!(ra, rb, "{name} step {k}: same outcome");
+            if ra.is_err() {
+                break;
+            }
+            assert_eq!(bits(&sa.s1), bits(&sb.s1), "{name} step {k}: stresses");
+            assert_eq!(bits(&sa.z1), bits(&sb.z1), "{name} step {k}: ISVs");
+            if want {
+                assert_eq!(bits(&sa.k), bits(&sb.k), "{name} step {k}: tangents");
+            }
+            if let Ok((o, 1)) = a.info().internal_state_variable("EquivalentPlasticStrain") {
+                for p in 0..npts {
+                    plastic = plastic.max(sa.z1[p * sizes.isv + o]);
+                }
+            }
+            sa.commit();
+            sb.commit();
+            done += 1;
+        }
+        println!(
+            "{name}: {npts} points × {done}/{steps} steps, stresses, ISVs and tangents \
+             bit-identical (max equivalent plastic strain {plastic:.3e})"
+        );
+        (done, plastic)
+    }
+
     #[test]
     fn strain_paths_are_bit_identical() {
         let Some(lib) = ogs_lib() else { return };
-        let npts = 600; // above the parallel chunk, so integrate_parallel splits
         for name in BEHAVIOURS {
             let (a, b) = both(&lib, name);
-            let sizes = StateSizes::of(a.info());
-            assert_eq!(sizes, StateSizes::of(b.info()));
-            let mp1 = properties(name);
-            assert_eq!(mp1.len(), sizes.mp);
-            let mp: Vec<f64> = (0..npts).flat_map(|_| mp1.iter().copied()).collect();
-            let mut esv = vec![0.0; sizes.esv * npts];
-            for p in 0..npts {
-                if sizes.esv > 0 {
-                    esv[p * sizes.esv] = 293.15;
-                }
-            }
-            let rho = vec![2000.0; npts];
-            let (mut sa, mut sb) = (State::new(npts, &sizes), State::new(npts, &sizes));
-            let steps = 80;
-            let peak = match name {
-                "StandardElasticityBrick" => 1e-3,
-                "DruckerPrager" => 2e-2,
-                _ => 2e-2,
+            let peak = if name == "StandardElasticityBrick" {
+                1e-3
+            } else {
+                2e-2
             };
-            let mut plastic = 0.0f64;
-            let mut done = 0;
-            for k in 1..=steps {
-                for p in 0..npts {
-                    let e = strain(p % 16, k, steps, peak * (1.0 + (p / 16) as f64 / 40.0));
-                    sa.e1[4 * p..4 * p + 4].copy_from_slice(&e);
-                    sb.e1[4 * p..4 * p + 4].copy_from_slice(&e);
-                }
-                let (tangent, want) = match k % 3 {
-                    0 => (Tangent::None, false),
-                    1 => (Tangent::Consistent, true),
-                    _ => (Tangent::Elastic, true),
-                };
-                let parallel = k % 2 == 0;
-                let ra = {
-                    let pts = sa.points(&mp, &esv, &rho, want);
-                    if parallel {
-                        integrate_parallel(&a, &sizes, 0.1, tangent, pts)
-                    } else {
-                        a.integrate(0.1, tangent, pts)
-                    }
-                };
-                let rb = {
-                    let pts = sb.points(&mp, &esv, &rho, want);
-                    if parallel {
-                        integrate_parallel(&b, &sizes, 0.1, tangent, pts)
-                    } else {
-                        b.integrate(0.1, tangent, pts)
-                    }
-                };
-                assert_eq!(ra, rb, "{name} step {k}: same outcome");
-                if ra.is_err() {
-                    break;
-                }
-                assert_eq!(bits(&sa.s1), bits(&sb.s1), "{name} step {k}: stresses");
-                assert_eq!(bits(&sa.z1), bits(&sb.z1), "{name} step {k}: ISVs");
-                if want {
-                    assert_eq!(bits(&sa.k), bits(&sb.k), "{name} step {k}: tangents");
-                }
-                if let Ok((o, 1)) = a.info().internal_state_variable("EquivalentPlasticStrain") {
-                    for p in 0..npts {
-                        plastic = plastic.max(sa.z1[p * sizes.isv + o]);
-                    }
-                }
-                sa.commit();
-                sb.commit();
-                done += 1;
-            }
-            println!(
-                "{name}: {npts} points × {done}/{steps} steps, stresses, ISVs and tangents \
-                 bit-identical (max equivalent plastic strain {plastic:.3e})"
-            );
+            let steps = 80;
+            let (done, plastic) = compare_paths(name, &a, &b, &properties(name), peak, steps);
             assert_eq!(done, steps, "{name}: every step integrates");
             if name != "StandardElasticityBrick" {
                 assert!(plastic > 0.0, "{name}: the path reaches plasticity");
             }
         }
+    }
+
+    /// nspfem's own sources (`mfront/*.mfront`) compiled by the `mfront` on
+    /// PATH (TFEL 5.1 or whatever is installed), through both backends.
+    #[test]
+    fn tfel_compiled_behaviours_are_bit_identical() {
+        if std::process::Command::new("mfront")
+            .arg("--version")
+            .output()
+            .is_err()
+        {
+            println!(
+                "skipped: mfront not on PATH (the ogs library's behaviours are compared instead)"
+            );
+            return;
+        }
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut sources: Vec<PathBuf> = std::fs::read_dir(root.join("mfront"))
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "mfront"))
+            .collect();
+        sources.sort();
+        let dir = std::env::temp_dir().join(format!("nspfem-mgis-mfront-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = std::process::Command::new("mfront")
+            .args(["--obuild", "--interface=generic"])
+            .args(&sources)
+            .current_dir(&dir)
+            .output()
+            .expect("run mfront");
+        assert!(
+            out.status.success(),
+            "mfront failed:\n{}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let lib = dir.join("src/libBehaviour.so");
+        for name in nspfem::material::mfront::list_behaviours(&lib).unwrap() {
+            let (a, b) = both(&lib, &name);
+            let mp: Vec<f64> = a
+                .info()
+                .material_properties
+                .iter()
+                .flat_map(|v| {
+                    let x = match v.name.as_str() {
+                        "YoungModulus" => 1e8,
+                        "PoissonRatio" => 0.3,
+                        "ResidualYieldStress" => 2e4,
+                        "SoftenExponent" => 5.0,
+                        _ => 1e5,
+                    };
+                    std::iter::repeat_n(x, v.size)
+                })
+                .collect();
+            let (done, _) = compare_paths(&name, &a, &b, &mp, 1e-2, 40);
+            assert!(done > 0, "{name}: no step integrated");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
@@ -429,6 +503,44 @@ mod with_mgis {
             a.displacements()[tip][0]
         );
         assert!(a.displacements()[tip][0].abs() > 1e-3, "the bar moved");
+        // The scenario runner's probe histories, too.
+        let mut hist = Vec::new();
+        for (backend, mut sc) in [("native", sa.clone()), ("mgis", sb.clone())] {
+            sc.time.end = t_end;
+            let out = std::env::temp_dir().join(format!(
+                "nspfem-mgis-vibration-{backend}-{}",
+                std::process::id()
+            ));
+            let r = run_scenario(
+                &sc,
+                &out,
+                &RunOptions {
+                    no_vtk: true,
+                    no_plots: true,
+                    ..Default::default()
+                },
+            )
+            .unwrap_or_else(|e| panic!("{backend}: {e}"));
+            let series: Vec<Vec<(u64, u64)>> = ["tip_ux", "tip_vx"]
+                .iter()
+                .map(|p| {
+                    r.history
+                        .series(p)
+                        .unwrap()
+                        .iter()
+                        .map(|&(t, v)| (t.to_bits(), v.to_bits()))
+                        .collect()
+                })
+                .collect();
+            let _ = std::fs::remove_dir_all(&out);
+            hist.push(series);
+        }
+        assert!(hist[0][0].len() > 10, "history has samples");
+        assert_eq!(hist[0], hist[1], "run_scenario histories differ");
+        println!(
+            "bar vibration via run_scenario: {} history samples of tip_ux, tip_vx bit-identical",
+            hist[0][0].len()
+        );
         // The backend key reaches the loader: an unknown one is refused.
         let mut bad = sb.clone();
         bad.materials[0].backend = Some("magic".into());

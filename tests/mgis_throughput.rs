@@ -1,9 +1,10 @@
 //! Integration cost per node, native loader against the MGIS backend
 //! (feature `mgis`), with the ogs library's StandardElasticityBrick and
-//! DruckerPrager (on its yield surface), through the model's material-group
-//! path (`MaterialGroup::integrate`: strain update, state copies,
-//! `integrate_parallel`), on 1 thread and on 2 threads (rayon pools).
-//! The two backends are measured alternately, best of 5, so that a shared
+//! DruckerPrager (plastic), through the model's material-group path
+//! (`MaterialGroup::integrate`: strain update, state copies,
+//! `integrate_parallel`) and through the bare `integrate_parallel` call, on
+//! 1 thread and on 2 threads (rayon pools).
+//! The two backends are measured alternately, best of 9, so that a shared
 //! machine's load hits both alike. Printed in ns per node.
 //!
 //! Run with
@@ -23,7 +24,10 @@ mod with_mgis {
     use std::sync::Arc;
     use std::time::Instant;
 
-    use nspfem::material::{load_mfront_behaviour, Behaviour, MaterialGroup, PropertyValue};
+    use nspfem::material::{
+        integrate_parallel, load_mfront_behaviour, Behaviour, MaterialGroup, Points, PropertyValue,
+        StateSizes, Tangent,
+    };
 
     fn ogs_lib() -> Option<PathBuf> {
         let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
@@ -91,6 +95,78 @@ mod with_mgis {
         }
     }
 
+    /// The bare `integrate_parallel` call on `n` points (no group around
+    /// it): one increment from the zero state to `eps1`, no tangent.
+    struct Bare {
+        b: Arc<dyn Behaviour>,
+        sizes: StateSizes,
+        e0: Vec<f64>,
+        e1: Vec<f64>,
+        s0: Vec<f64>,
+        s1: Vec<f64>,
+        z0: Vec<f64>,
+        z1: Vec<f64>,
+        mp: Vec<f64>,
+        esv: Vec<f64>,
+        rho: Vec<f64>,
+    }
+
+    impl Bare {
+        fn new(b: Arc<dyn Behaviour>, mp1: &[f64], n: usize, eps1: [f64; 4]) -> Bare {
+            let sizes = StateSizes::of(b.info());
+            let mut esv = vec![0.0; n * sizes.esv];
+            if let Ok((o, 1)) = b.info().external_state_variable("Temperature") {
+                for p in 0..n {
+                    esv[p * sizes.esv + o] = 293.15;
+                }
+            }
+            Bare {
+                sizes,
+                e0: vec![0.0; 4 * n],
+                e1: (0..n).flat_map(|_| eps1).collect(),
+                s0: vec![0.0; 4 * n],
+                s1: vec![0.0; 4 * n],
+                z0: vec![0.0; n * sizes.isv],
+                z1: vec![0.0; n * sizes.isv],
+                mp: (0..n).flat_map(|_| mp1.iter().copied()).collect(),
+                esv,
+                rho: vec![2000.0; n],
+                b,
+            }
+        }
+
+        fn run(&mut self) {
+            let p = Points {
+                n: self.rho.len(),
+                first: 0,
+                gradients0: &self.e0,
+                gradients1: &self.e1,
+                stress0: &self.s0,
+                stress1: &mut self.s1,
+                isv0: &self.z0,
+                isv1: &mut self.z1,
+                material_properties: &self.mp,
+                esv0: &self.esv,
+                esv1: &self.esv,
+                density: &self.rho,
+                tangent: None,
+            };
+            integrate_parallel(&*self.b, &self.sizes, 1e-3, Tangent::None, p).unwrap();
+        }
+
+        fn time(&mut self, pool: &rayon::ThreadPool, reps: usize) -> f64 {
+            let n = self.rho.len();
+            pool.install(|| {
+                self.run();
+                let t = Instant::now();
+                for _ in 0..reps {
+                    self.run();
+                }
+                t.elapsed().as_secs_f64() * 1e9 / (reps * n) as f64
+            })
+        }
+    }
+
     #[test]
     fn integration_cost_native_vs_mgis() {
         let Some(lib) = ogs_lib() else { return };
@@ -151,7 +227,7 @@ mod with_mgis {
             }
             // best[backend][pool]
             let mut best = [[f64::INFINITY; 2]; 2];
-            for _ in 0..5 {
+            for _ in 0..9 {
                 for (k, (_, pool)) in pools.iter().enumerate() {
                     for (i, (_, bench)) in benches.iter_mut().enumerate() {
                         best[i][k] = best[i][k].min(bench.time(pool, reps));
@@ -168,6 +244,40 @@ mod with_mgis {
                 );
             }
             assert!(best.iter().flatten().all(|x| x.is_finite()));
+            // The bare call, same behaviours, one plastic (for DruckerPrager)
+            // increment from the zero state.
+            let mp1: Vec<f64> = p
+                .iter()
+                .map(|(_, v)| match v {
+                    PropertyValue::Uniform(x) => *x,
+                    _ => unreachable!(),
+                })
+                .collect();
+            let eps1 = [-3e-4, 0.0, 0.0, 6e-3 / std::f64::consts::SQRT_2];
+            let mut bare: Vec<Bare> = benches
+                .iter()
+                .map(|(_, bench)| Bare::new(bench.g.behaviour().clone(), &mp1, n, eps1))
+                .collect();
+            let mut best = [[f64::INFINITY; 2]; 2];
+            for _ in 0..9 {
+                for (k, (_, pool)) in pools.iter().enumerate() {
+                    for (i, b) in bare.iter_mut().enumerate() {
+                        best[i][k] = best[i][k].min(b.time(pool, reps));
+                    }
+                }
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&bare[0].s1), bits(&bare[1].s1));
+            assert_eq!(bits(&bare[0].z1), bits(&bare[1].z1));
+            for (k, (t, _)) in pools.iter().enumerate() {
+                println!(
+                    "cost {label}, bare integrate_parallel, {t} thread{}: native {:.0} ns/node, MGIS {:.0} ns/node (MGIS/native {:.3})",
+                    if *t == 1 { "" } else { "s" },
+                    best[0][k],
+                    best[1][k],
+                    best[1][k] / best[0][k]
+                );
+            }
         }
     }
 }
