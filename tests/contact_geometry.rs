@@ -202,6 +202,8 @@ fn moving_body_pushes_and_its_reaction_balances_momentum() {
             );
         }
     }
+    let total = m.rigid_bodies().impulses()[box_];
+    assert!((total[0] - impulse[0]).abs() <= 1e-9 * impulse[0].abs());
     let p = momentum(&m);
     let mass: f64 = m.masses().iter().sum();
     assert!(p[0] > 0.3 * mass, "the block was not pushed: p = {p:?}");

@@ -21,6 +21,10 @@ pub struct Probe {
     nodes: Vec<usize>,
     quantity: Quantity,
     reduce: Reduce,
+    /// Factor applied to the value.
+    scale: f64,
+    /// `reaction_mean_*`: time, body impulse and value at the last call.
+    last: std::cell::Cell<(f64, [f64; 2], f64)>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -30,6 +34,9 @@ enum Quantity {
     /// Reaction of a rigid body (by the body on the material), component
     /// 0: x, 1: y, 2: normal sum, 3: tangential sum; N/m.
     Reaction(usize, usize),
+    /// Mean reaction of a rigid body since the previous output (from its
+    /// impulse), component 0: x, 1: y; N/m.
+    ReactionMean(usize, usize),
     /// Displacement of a rigid body, component 0: x, 1: y; m.
     BodyDisplacement(usize, usize),
     KineticEnergy,
@@ -105,7 +112,12 @@ pub fn unit_of(q: &str) -> &'static str {
     match q {
         "kinetic_energy" | "internal_work" => "J/m",
         "front_speed" => "m/s",
-        "reaction_x" | "reaction_y" | "reaction_normal" | "reaction_tangential" => "N/m",
+        "reaction_x"
+        | "reaction_y"
+        | "reaction_normal"
+        | "reaction_tangential"
+        | "reaction_mean_x"
+        | "reaction_mean_y" => "N/m",
         "body_ux" | "body_uy" => "m",
         "min_altitude" => "m",
         "min_angle_deg" => "°",
@@ -128,7 +140,7 @@ impl Probe {
             "internal_work" => Quantity::InternalWork,
             "front_speed" => Quantity::FrontSpeed,
             q @ ("reaction_x" | "reaction_y" | "reaction_normal" | "reaction_tangential" | "body_ux"
-            | "body_uy") => {
+            | "body_uy" | "reaction_mean_x" | "reaction_mean_y") => {
                 let body = spec
                     .body
                     .as_deref()
@@ -143,13 +155,15 @@ impl Probe {
                     "reaction_y" => Quantity::Reaction(k, 1),
                     "reaction_normal" => Quantity::Reaction(k, 2),
                     "reaction_tangential" => Quantity::Reaction(k, 3),
+                    "reaction_mean_x" => Quantity::ReactionMean(k, 0),
+                    "reaction_mean_y" => Quantity::ReactionMean(k, 1),
                     "body_ux" => Quantity::BodyDisplacement(k, 0),
                     _ => Quantity::BodyDisplacement(k, 1),
                 }
             }
             q => Quantity::Node(node_quantity(q).ok_or_else(|| {
                 bad(format!(
-                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, reaction_x, reaction_y, reaction_normal, reaction_tangential, body_ux, body_uy, {}",
+                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, reaction_x, reaction_y, reaction_normal, reaction_tangential, reaction_mean_x, reaction_mean_y, body_ux, body_uy, {}",
                     NODE_QUANTITIES.map(|q| q.0).join(", ")
                 ))
             })?),
@@ -172,11 +186,17 @@ impl Probe {
             nodes,
             quantity,
             reduce,
+            scale: spec.scale,
+            last: std::cell::Cell::new((f64::NAN, [0.0; 2], 0.0)),
         })
     }
 
     /// The probe's value now.
     pub fn value(&self, m: &Model) -> f64 {
+        self.scale * self.raw_value(m)
+    }
+
+    fn raw_value(&self, m: &Model) -> f64 {
         match self.quantity {
             Quantity::KineticEnergy => m.kinetic_energy(),
             Quantity::InternalWork => m.internal_work(),
@@ -186,6 +206,20 @@ impl Probe {
             }
             Quantity::BodyDisplacement(k, c) => {
                 m.rigid_bodies().bodies()[k].displacement(m.time())[c]
+            }
+            Quantity::ReactionMean(k, c) => {
+                let imp = m.rigid_bodies().impulses()[k];
+                let (t0, i0, last) = self.last.get();
+                let dt = m.time() - t0;
+                let v = if dt > 0.0 {
+                    (imp[c] - i0[c]) / dt
+                } else if t0.is_nan() {
+                    m.rigid_body_reaction(k).unwrap_or_default().force[c]
+                } else {
+                    last
+                };
+                self.last.set((m.time(), imp, v));
+                v
             }
             Quantity::FrontSpeed => {
                 // Speed of the headmost node (largest x) of the set.

@@ -397,9 +397,15 @@ pub struct ProbeSpec {
     /// `equivalent_plastic_strain`, `kinetic_energy` (J/m), `internal_work`
     /// (J/m), `mass` (kg/m).
     pub quantity: String,
-    /// Rigid body of the `reaction_*` and `body_*` quantities.
+    /// Rigid body of the `reaction_*` and `body_*` quantities
+    /// (`reaction_mean_x`/`_y`: the mean reaction since the previous
+    /// output, from the body's impulse; smoother than the last step's).
     #[serde(default)]
     pub body: Option<String>,
+    /// Factor applied to the value (default 1), e.g. to turn a reaction in
+    /// N/m into a pressure in kPa.
+    #[serde(default = "default_scale")]
+    pub scale: f64,
     /// Reduction over the nodes: `mean` (mass-weighted for positions,
     /// displacements and velocities is NOT applied: arithmetic mean), `min`,
     /// `max`, `sum`.
@@ -409,6 +415,10 @@ pub struct ProbeSpec {
 
 fn default_reduce() -> String {
     "mean".into()
+}
+
+fn default_scale() -> f64 {
+    1.0
 }
 
 /// A function of one real variable.

@@ -553,6 +553,9 @@ pub struct RigidBodies {
     next_a_c: Vec<[f64; 2]>,
     next_a_c_body: Vec<u32>,
     next_reactions: Vec<Reaction>,
+    /// Contact impulse of each body on the material since it was added.
+    impulses: Vec<[f64; 2]>,
+    next_impulses: Vec<[f64; 2]>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -587,6 +590,8 @@ impl RigidBodies {
         self.bodies.push(body);
         self.reactions.push(Reaction::default());
         self.next_reactions.push(Reaction::default());
+        self.impulses.push([0.0; 2]);
+        self.next_impulses.push([0.0; 2]);
         Ok(self.bodies.len() - 1)
     }
 
@@ -598,6 +603,13 @@ impl RigidBodies {
     /// Reactions of the last committed step, one per body.
     pub fn reactions(&self) -> &[Reaction] {
         &self.reactions
+    }
+
+    /// Total contact impulse of each body on the material since it was
+    /// added, N·s/m (`∫ force dt` of [`Reaction::force`]); the difference of
+    /// two values divided by the time between them is the mean reaction.
+    pub fn impulses(&self) -> &[[f64; 2]] {
+        &self.impulses
     }
 
     /// Index of the body named `name`.
@@ -741,6 +753,10 @@ impl RigidBodies {
                 }
             }
             self.next_reactions[bi] = r;
+            self.next_impulses[bi] = [
+                self.impulses[bi][0] + r.force[0] * dt,
+                self.impulses[bi][1] + r.force[1] * dt,
+            ];
         }
     }
 
@@ -764,6 +780,7 @@ impl RigidBodies {
         std::mem::swap(&mut self.a_c, &mut self.next_a_c);
         std::mem::swap(&mut self.a_c_body, &mut self.next_a_c_body);
         std::mem::swap(&mut self.reactions, &mut self.next_reactions);
+        std::mem::swap(&mut self.impulses, &mut self.next_impulses);
     }
 }
 
