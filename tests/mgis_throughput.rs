@@ -167,6 +167,9 @@ mod with_mgis {
         }
     }
 
+    /// Label, behaviour, material properties, preload steps.
+    type Case<'a> = (&'a str, &'a str, &'a [(String, PropertyValue)], usize);
+
     #[test]
     fn integration_cost_native_vs_mgis() {
         let Some(lib) = ogs_lib() else { return };
@@ -192,7 +195,7 @@ mod with_mgis {
             ("FrictionParameter", 0.1),
             ("DilatancyParameter", 0.05),
         ]);
-        let cases: [(&str, &str, &[(String, PropertyValue)], usize); 2] = [
+        let cases: [Case; 2] = [
             (
                 "StandardElasticityBrick",
                 "StandardElasticityBrick",

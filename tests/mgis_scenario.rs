@@ -1,0 +1,76 @@
+//! The scenario key `backend` of `[[materials]]`, in either build: `native`
+//! (the default) loads a library behaviour; `mgis` loads it through MGIS in a
+//! build with the `mgis` feature and is refused, saying so, without it; an
+//! unknown backend and a backend on a built-in behaviour are refused.
+
+use std::path::{Path, PathBuf};
+
+use nspfem::io::Scenario;
+
+fn ogs_lib() -> Option<PathBuf> {
+    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
+    let path = std::env::var_os("NSPFEM_OGS_LIB")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
+        });
+    if path.is_file() {
+        return Some(path);
+    }
+    assert!(
+        !required,
+        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
+        path.display()
+    );
+    println!(
+        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
+        path.display()
+    );
+    None
+}
+
+fn vibration(lib: Option<&Path>, backend: Option<&str>) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/vibration.toml");
+    let mut s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let m = &mut s.materials[0];
+    if let Some(lib) = lib {
+        m.library = Some(lib.display().to_string());
+        m.behaviour = "StandardElasticityBrick".into();
+    }
+    m.backend = backend.map(str::to_string);
+    s
+}
+
+fn error(s: &Scenario) -> String {
+    s.build().map(|_| ()).unwrap_err().to_string()
+}
+
+#[test]
+fn backend_key_of_a_scenario() {
+    // On a built-in behaviour the key is an error, whatever the build.
+    let e = error(&vibration(None, Some("native")));
+    assert!(e.contains("`backend` is only for MFront behaviours"), "{e}");
+    let Some(lib) = ogs_lib() else { return };
+    for b in [None, Some("native")] {
+        let m = vibration(Some(&lib), b)
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(m.n_nodes(), 306);
+    }
+    let e = error(&vibration(Some(&lib), Some("magic")));
+    assert!(e.contains("unknown MFront backend `magic`"), "{e}");
+    let r = vibration(Some(&lib), Some("mgis")).build();
+    if cfg!(feature = "mgis") {
+        assert_eq!(
+            r.map(|m| m.n_nodes()).unwrap_or_else(|e| panic!("{e}")),
+            306
+        );
+        println!("backend = \"mgis\" builds the bar through MGIS");
+    } else {
+        let e = r.map(|_| ()).unwrap_err().to_string();
+        assert!(e.contains("without the `mgis` cargo feature"), "{e}");
+        println!(
+            "skipped: built without the mgis feature (checked that backend = \"mgis\" says so)"
+        );
+    }
+}
