@@ -12,6 +12,7 @@ use std::time::Instant;
 use nspfem::material::builtin::builtin;
 use nspfem::material::mfront::load_behaviour;
 use nspfem::material::{Behaviour, MaterialGroup, PropertyValue};
+use nspfem::Model;
 
 fn ogs_lib() -> Option<PathBuf> {
     let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
@@ -97,6 +98,43 @@ fn measure(
     })
 }
 
+/// ns per node of the integration phase of `Model::step` on a 101 × 101
+/// block (h = 1 cm) in simple shear, `steps` steps in a pool of `threads`.
+fn measure_model(
+    b: Arc<dyn Behaviour>,
+    p: &[(String, PropertyValue)],
+    steps: usize,
+    threads: usize,
+) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let h = 0.01;
+    let mut x = Vec::new();
+    for j in 0..101 {
+        for i in 0..101 {
+            x.push([i as f64 * h, j as f64 * h]);
+        }
+    }
+    let n = x.len();
+    pool.install(|| {
+        let mut m = Model::new(x.clone(), h, None).unwrap();
+        let nodes: Vec<usize> = (0..n).collect();
+        m.add_material("block", b, 2000.0, &nodes, p).unwrap();
+        for (j, q) in x.iter().enumerate() {
+            m.set_velocity(j, [0.1 * q[1], 0.1 * q[0]]).unwrap();
+        }
+        m.step().unwrap(); // warm-up, not counted
+        let t0 = m.phase_times().integration;
+        for _ in 0..steps {
+            m.step().unwrap();
+        }
+        let t = m.phase_times().integration - t0;
+        t.as_secs_f64() * 1e9 / (steps * n) as f64
+    })
+}
+
 #[test]
 fn integration_throughput_single_thread_and_rayon() {
     let Some(lib) = ogs_lib() else { return };
@@ -126,6 +164,10 @@ fn integration_throughput_single_thread_and_rayon() {
         ),
         ("built-in elastic", builtin("elastic").unwrap(), &elastic, 0),
     ];
+    let model_cases: Vec<Case> = cases
+        .iter()
+        .map(|(name, b, p, _)| (*name, b.clone(), *p, 0))
+        .collect();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "throughput: {n} nodes, {threads} hardware threads, load average {}",
@@ -149,5 +191,33 @@ fn integration_throughput_single_thread_and_rayon() {
             one / all
         );
         assert!(one.is_finite() && all.is_finite());
+    }
+    // The same behaviours inside Model::step (integration phase only).
+    let weak_dp = props(&[
+        ("YoungModulus", 1e6),
+        ("PoissonRatio", 0.3),
+        ("Cohesion", 1.0),
+        ("FrictionParameter", 0.1),
+        ("DilatancyParameter", 0.05),
+    ]);
+    for (name, b, p, _) in model_cases {
+        // DruckerPrager with a tiny cohesion, so that the sheared block
+        // flows plastically from the first step.
+        let p: &[(String, PropertyValue)] = if name.starts_with("Drucker") {
+            &weak_dp
+        } else {
+            p
+        };
+        let best = |t: usize| {
+            (0..2)
+                .map(|_| measure_model(b.clone(), p, 10, t))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let one = best(1);
+        let all = best(threads);
+        println!(
+            "throughput in Model::step {name}: {one:.0} ns/node on 1 thread, {all:.0} ns/node on {threads} threads (rayon), speed-up {:.2}",
+            one / all
+        );
     }
 }
