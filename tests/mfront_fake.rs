@@ -195,6 +195,29 @@ fn hand_written_generic_libraries() {
     assert!(matches!(e, Error::UnknownName { .. }));
     assert!(e.to_string().contains("PlaneStrain, Tridimensional"), "{e}");
 
+    // A library with an unresolved symbol is refused at load, not at its
+    // first call.
+    let broken = lib.with_file_name("libbroken.so");
+    let src = lib.with_file_name("broken.c");
+    std::fs::write(
+        &src,
+        "void nspfem_missing_symbol(void);\n\
+         const char* Broken_mfront_ept = \"Broken\";\n\
+         int Broken_PlaneStrain(void* d) { (void)d; nspfem_missing_symbol(); return 1; }\n",
+    )
+    .unwrap();
+    let ok = Command::new("cc")
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&broken)
+        .arg(&src)
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "cc failed on broken.c");
+    let e = MFrontBehaviour::load(&broken, "Broken", "PlaneStrain").unwrap_err();
+    println!("{e}");
+    assert!(e.to_string().contains("nspfem_missing_symbol"), "{e}");
+
     let b = MFrontBehaviour::load(&lib, "Fake", "PlaneStrain").unwrap();
     let m = b.metadata();
     assert_eq!(m.tfel_version, "test-1.0");

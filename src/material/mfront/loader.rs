@@ -125,8 +125,18 @@ impl Lib {
         // names the library explicitly as an MFront behaviour library; such
         // libraries' initialisers only set up the C++ runtime and static
         // data. dlopen reports a non-library file as an error, not a crash.
-        let lib = unsafe { Library::new(&open_path) }
-            .map_err(|e| lib_err(format!("cannot be loaded as a shared library: {e}")))?;
+        // On Unix every symbol is bound now (RTLD_NOW), so that a library
+        // with an unresolved dependency is refused here instead of aborting
+        // the process at its first call.
+        #[cfg(unix)]
+        let lib = unsafe {
+            use libloading::os::unix::{Library as UnixLibrary, RTLD_LOCAL, RTLD_NOW};
+            UnixLibrary::open(Some(&open_path), RTLD_NOW | RTLD_LOCAL).map(Library::from)
+        };
+        #[cfg(not(unix))]
+        // SAFETY: as above (the platform's default binding).
+        let lib = unsafe { Library::new(&open_path) };
+        let lib = lib.map_err(|e| lib_err(format!("cannot be loaded as a shared library: {e}")))?;
         Ok(Arc::new(Lib {
             lib,
             path: path.to_path_buf(),
