@@ -283,19 +283,26 @@ impl Setters {
             lib.address(&format!("{behaviour}_{hypothesis}_{suffix}"))
                 .or_else(|| lib.address(&format!("{behaviour}_{suffix}")))
         };
-        // SAFETY (all three): the generic interface exports
-        // `int _setParameter(const char*, double)`,
-        // `int _setIntegerParameter(const char*, int)` and
-        // `int _setUnsignedShortParameter(const char*, unsigned short)`; the
-        // addresses are non-null and transmuted to exactly those signatures.
-        Setters {
-            real: find("setParameter")
-                .map(|p| unsafe { std::mem::transmute::<*const c_void, SetRealFn>(p) }),
-            int: find("setIntegerParameter")
-                .map(|p| unsafe { std::mem::transmute::<*const c_void, SetIntFn>(p) }),
-            ushort: find("setUnsignedShortParameter")
-                .map(|p| unsafe { std::mem::transmute::<*const c_void, SetUShortFn>(p) }),
-        }
+        // The generic interface exports `int _setParameter(const char*,
+        // double)`, `int _setIntegerParameter(const char*, int)` and
+        // `int _setUnsignedShortParameter(const char*, unsigned short)`.
+        let real = find("setParameter").map(|p| {
+            // SAFETY: `p` is the non-null address of `_setParameter`, whose
+            // signature is exactly `SetRealFn`.
+            unsafe { std::mem::transmute::<*const c_void, SetRealFn>(p) }
+        });
+        let int = find("setIntegerParameter").map(|p| {
+            // SAFETY: `p` is the non-null address of `_setIntegerParameter`,
+            // whose signature is exactly `SetIntFn`.
+            unsafe { std::mem::transmute::<*const c_void, SetIntFn>(p) }
+        });
+        let ushort = find("setUnsignedShortParameter").map(|p| {
+            // SAFETY: `p` is the non-null address of
+            // `_setUnsignedShortParameter`, whose signature is exactly
+            // `SetUShortFn`.
+            unsafe { std::mem::transmute::<*const c_void, SetUShortFn>(p) }
+        });
+        Setters { real, int, ushort }
     }
 
     /// Calls the setter for a parameter of kind `kind` (`real`, `int`,
