@@ -4,8 +4,11 @@
 //! (`MaterialGroup::integrate`: strain update, state copies,
 //! `integrate_parallel`) and through the bare `integrate_parallel` call, on
 //! 1 thread and on 2 threads (rayon pools).
-//! The two backends are measured alternately, best of 9, so that a shared
-//! machine's load hits both alike. Printed in ns per node.
+//! The two backends are measured alternately in short samples (one
+//! integration of 4 000 nodes, about a millisecond, shorter than a
+//! scheduler time slice), best of 200, so that a shared machine's load hits
+//! both alike and the minimum finds its quiet moments. Printed in ns per
+//! node.
 //!
 //! Run with
 //! `cargo test --release --features mgis --test mgis_throughput -- --nocapture`.
@@ -173,8 +176,9 @@ mod with_mgis {
     #[test]
     fn integration_cost_native_vs_mgis() {
         let Some(lib) = ogs_lib() else { return };
-        let n = 20_000;
-        let reps = 10;
+        let n = 4_000;
+        let reps = 1;
+        let rounds = 200;
         let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
             .into_iter()
             .map(|t| {
@@ -230,7 +234,7 @@ mod with_mgis {
             }
             // best[backend][pool]
             let mut best = [[f64::INFINITY; 2]; 2];
-            for _ in 0..9 {
+            for _ in 0..rounds {
                 for (k, (_, pool)) in pools.iter().enumerate() {
                     for (i, (_, bench)) in benches.iter_mut().enumerate() {
                         best[i][k] = best[i][k].min(bench.time(pool, reps));
@@ -262,7 +266,7 @@ mod with_mgis {
                 .map(|(_, bench)| Bare::new(bench.g.behaviour().clone(), &mp1, n, eps1))
                 .collect();
             let mut best = [[f64::INFINITY; 2]; 2];
-            for _ in 0..9 {
+            for _ in 0..rounds {
                 for (k, (_, pool)) in pools.iter().enumerate() {
                     for (i, b) in bare.iter_mut().enumerate() {
                         best[i][k] = best[i][k].min(b.time(pool, reps));
