@@ -17,7 +17,8 @@ use nspfem::{Error, Model};
 /// `Stiffness`), ISV `Count` incremented per call, speed of sound 123 m/s,
 /// failing (−1, message, rdt = 0.25) when a strain increment exceeds the
 /// real parameter `limit`; the unsigned-short parameter `mode` = 1 makes
-/// every call fail. "Fake2" declares API version 2.
+/// every call fail, `mode` = 2 returns success with a NaN stress. "Fake2"
+/// declares API version 2.
 const SOURCE: &str = r#"
 #include <string.h>
 #include <math.h>
@@ -84,6 +85,7 @@ int Fake_PlaneStrain(Data* d) {
   if (d->K[0] > 50) { *(d->c) = 123.0; }
   if (d->s1.esv[0] != 293.15) { strcpy(d->msg, "unexpected temperature"); return -1; }
   if (mode == 1) { strcpy(d->msg, "always failing"); *(d->rdt) = 0.5; return -1; }
+  if (mode == 2) { d->s1.f[0] = NAN; d->s1.isv[0] = d->s0.isv[0] + 1; return 1; }
   for (i = 0; i != 4; ++i) {
     if (fabs(d->s1.g[i] - d->s0.g[i]) > limit) {
       strcpy(d->msg, "increment too large");
@@ -264,6 +266,13 @@ fn hand_written_generic_libraries() {
     let (_, _, r) = one_point(&b, &[[0.5, 0.0, 0.0, 0.0]], Tangent::None);
     r.unwrap();
     b.set_parameter("limit", 1e-2).unwrap();
+    // Success with a NaN stress is a failure of that point.
+    b.set_parameter("mode", 2.0).unwrap();
+    let (_, _, r) = one_point(&b, &[[1e-3, 0.0, 0.0, 0.0]], Tangent::None);
+    let f = r.unwrap_err();
+    println!("{f:?}");
+    assert!(f.message.contains("non-finite"), "{f:?}");
+    b.set_parameter("mode", 0.0).unwrap();
     assert!(b.set_parameter("mode", -1.0).is_err());
     assert!(b.set_parameter("nope", 1.0).is_err());
 

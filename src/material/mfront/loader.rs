@@ -565,6 +565,18 @@ pub(crate) fn integrate_points(
                 },
             });
         }
+        // A behaviour that reports success with a non-finite stress would
+        // poison the model: report it as a failure of this point.
+        // SAFETY: point `i`'s stress is inside `stress1` (checked above) and
+        // the behaviour has returned, so nothing else writes it now.
+        let sig = unsafe { std::slice::from_raw_parts(s1.add(i * g), g) };
+        if let Some(v) = sig.iter().find(|v| !v.is_finite()) {
+            return Err(PointFailure {
+                point: p.first + i,
+                message: format!("{behaviour} returned success with a non-finite stress ({v})"),
+                rdt: 0.5,
+            });
+        }
         if want_k && !direct {
             // SAFETY: `tangent_ptr` holds at least `n·g²` values; the scratch
             // buffer holds `MAX_TANGENT_SIZE ≥ g²` values; they don't overlap.
