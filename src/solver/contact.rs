@@ -29,7 +29,10 @@
 //! correction alone, the bound sees only half the normal impulse of a
 //! resting node while the tangential correction is applied 1.5 times, an
 //! effective friction of ¾μ (method.md's measured +5 % on the slip
-//! cylinder: 0.22 instead of 0.3).
+//! cylinder: 0.22 instead of 0.3). Measured with this code on the slip
+//! cylinder of `tests/contact_rolling.rs` (2 s, analytic 14.32 m): the
+//! paper's bound gives 15.11 m (+5.5 %), the whole-step bound 14.39 m
+//! (+0.46 %; the stress-free example +0.07 %).
 //!
 //! The new contact acceleration is `a_c = max(0, −a_n)·n + clamp(J_t/Δt,
 //! ±μ a_c,n)·t` (normal acceleration removed, tangential velocity change as
