@@ -573,3 +573,21 @@ fn coincident_node_is_left_isolated_without_nan() {
         assert!((e[0] - want).abs() <= 1e-14, "node {j}: {e:?}");
     }
 }
+
+#[test]
+fn tiny_coordinates_near_zero_are_meshed() {
+    // spade refuses |x| below ~1e-142 other than 0: a node that drifted by
+    // 1e-200 from the origin must still be meshed.
+    let mut x = nspfem::io::nodes::rectangle(
+        [0.0, 0.0],
+        [1.0, 1.0],
+        0.25,
+        nspfem::io::nodes::Lattice::Square,
+    )
+    .unwrap();
+    x[0] = [1e-200, -3e-210];
+    let m = nspfem::mesh::Mesh::build(&x, 0.25, 1.5).expect("meshed");
+    assert!(!m.is_isolated(0));
+    let total: f64 = m.smoothing_areas().iter().sum();
+    assert!((total - 1.0).abs() < 1e-12);
+}

@@ -52,7 +52,7 @@ pub(crate) fn delaunay(
         .iter()
         .enumerate()
         .map(|(i, p)| NodeVertex {
-            p: Point2::new(p[0], p[1]),
+            p: Point2::new(flush(p[0]), flush(p[1])),
             id: i as u32,
         })
         .collect();
@@ -117,6 +117,17 @@ pub(crate) fn delaunay(
         flips += 1;
     }
     Ok(flips)
+}
+
+/// spade refuses coordinates of magnitude below about 1e-142 other than
+/// zero; a node that drifts by 1e-200 from 0 is put at 0 for the
+/// triangulation (the node itself keeps its position).
+fn flush(v: f64) -> f64 {
+    if v.abs() < 1e-100 {
+        0.0
+    } else {
+        v
+    }
 }
 
 /// Angle at `o` between `o→a` and `o→b`, radians.
