@@ -522,6 +522,88 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         figures.insert("peak_kinetic_energy".into(), json!(pk));
         figures.insert("peak_kinetic_energy_time".into(), json!(tk));
     }
+    if let Some(AnalysisSpec::Collapse {}) = &s.analysis {
+        let x0_max = x0.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+        let h0 = x0.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
+        let x1_max = model
+            .positions()
+            .iter()
+            .map(|p| p[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let h1 = model
+            .positions()
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::NEG_INFINITY, f64::max);
+        figures.insert("runout".into(), json!(x1_max - x0_max));
+        figures.insert("initial_front_x".into(), json!(x0_max));
+        figures.insert("final_front_x".into(), json!(x1_max));
+        figures.insert("initial_height".into(), json!(h0));
+        figures.insert("final_height".into(), json!(h1));
+    }
+    if let Some(AnalysisSpec::Pullout {
+        su,
+        resistance,
+        displacement,
+    }) = &s.analysis
+    {
+        let bad = |what: String| Error::Scenario {
+            path: s.path.clone(),
+            what: format!("analysis: {what}"),
+        };
+        let res = history
+            .series(resistance)
+            .ok_or_else(|| bad(format!("no probe named `{resistance}`")))?;
+        let disp = history
+            .series(displacement)
+            .ok_or_else(|| bad(format!("no probe named `{displacement}`")))?;
+        let peak = res.iter().fold((f64::NEG_INFINITY, 0.0), |a, r| {
+            if r.1 > a.0 {
+                (r.1, r.0)
+            } else {
+                a
+            }
+        });
+        let n = res.len();
+        let tail = &res[n - n / 5..];
+        let mean = tail.iter().map(|r| r.1).sum::<f64>() / tail.len().max(1) as f64;
+        let spread = tail.iter().map(|r| (r.1 - mean).abs()).fold(0.0, f64::max)
+            / mean.abs().max(f64::MIN_POSITIVE);
+        figures.insert("nc".into(), json!(peak.0 / su));
+        figures.insert(
+            "nc_rule".into(),
+            json!(format!("peak of `{resistance}` / su, su = {su}")),
+        );
+        figures.insert("peak_resistance".into(), json!(peak.0));
+        figures.insert("peak_resistance_time".into(), json!(peak.1));
+        figures.insert("plateau_mean_last_20_percent".into(), json!(mean));
+        figures.insert(
+            "plateau_max_deviation_last_20_percent".into(),
+            json!(spread),
+        );
+        if !opts.no_plots {
+            let curve: Vec<(f64, f64)> = disp.iter().zip(&res).map(|(d, r)| (d.1, r.1)).collect();
+            let path = out_dir.join(format!("plot_{resistance}_vs_{displacement}.png"));
+            match super::history::plot_xy(
+                &path,
+                &format!("{resistance} against {displacement}"),
+                &format!("{displacement} (m)"),
+                resistance,
+                &[("nspfem", &curve)],
+            ) {
+                Ok(()) => plots.push(path),
+                Err(e) => plot_note = Value::String(format!("plots skipped: {e}")),
+            }
+        }
+    }
+    // Explicit dynamics check for quasi-static runs: kinetic energy against
+    // the work of the stresses.
+    if model.internal_work().abs() > 0.0 {
+        figures.insert(
+            "kinetic_to_internal_work".into(),
+            json!(model.kinetic_energy() / model.internal_work()),
+        );
+    }
     let (c, src) = model.wave_speed();
     let phases: Map<String, Value> = model
         .phase_times()

@@ -254,6 +254,30 @@ pub enum AnalysisSpec {
         #[serde(default = "default_crest_drop")]
         crest_drop: f64,
     },
+    /// A collapse (e.g. a granular column): `runout` = advance of the
+    /// headmost node beyond its initial x, `final_height` = highest node.
+    Collapse {},
+    /// A pull-out test: the capacity factor `nc` = plateau (peak) of the
+    /// resistance probe / `su`, a plot of the resistance against the
+    /// displacement probe, and the kinetic energy against the internal work.
+    Pullout {
+        /// Undrained shear strength, in the unit of the resistance probe.
+        su: f64,
+        /// Probe of the resistance (default `resistance`).
+        #[serde(default = "default_resistance")]
+        resistance: String,
+        /// Probe of the displacement (default `anchor_disp`).
+        #[serde(default = "default_anchor_disp")]
+        displacement: String,
+    },
+}
+
+fn default_resistance() -> String {
+    "resistance".into()
+}
+
+fn default_anchor_disp() -> String {
+    "anchor_disp".into()
 }
 
 fn default_crest_drop() -> f64 {
