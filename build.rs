@@ -215,11 +215,14 @@ mod mgis {
             .expect("writing the MGIS bindings into OUT_DIR");
         println!("cargo:rustc-link-search=native={}", found.lib.display());
         println!("cargo:rustc-link-lib=dylib={C_LIB}");
-        println!("cargo:rustc-link-lib=dylib={CXX_LIB}");
-        // Executables and tests find the libraries where they were found. An
-        // old-style RPATH (not RUNPATH) also serves the C-bindings library's
-        // own dependency on the C++ core, which MGIS installs without a path.
-        println!("cargo:rustc-link-arg=-Wl,--disable-new-dtags");
+        // MGIS installs the C-bindings library without a path to the C++ core
+        // it needs: make every linked artefact (libnspfem.so, executables,
+        // tests) need the core itself, so that it is found through their own
+        // run path, at run time and when a C host links libnspfem.so.
+        println!("cargo:rustc-link-arg=-Wl,--no-as-needed");
+        println!("cargo:rustc-link-arg=-L{}", found.lib.display());
+        println!("cargo:rustc-link-arg=-l{CXX_LIB}");
+        // Executables and tests find the libraries where they were found.
         println!("cargo:rustc-link-arg=-Wl,-rpath,{}", found.lib.display());
         println!(
             "cargo:rustc-env=NSPFEM_MGIS_LIB_DIR={}",

@@ -105,6 +105,33 @@ mod with_mgis {
         }
     }
 
+    #[test]
+    fn other_hypotheses_load_the_same() {
+        let Some(lib) = ogs_lib() else { return };
+        for hyp in ["PlaneStress", "Axisymmetrical"] {
+            for name in BEHAVIOURS {
+                let a = MFrontBehaviour::load(&lib, name, hyp).map_err(|e| e.to_string());
+                let b = MgisBehaviour::load(&lib, name, hyp).map_err(|e| e.to_string());
+                match (&a, &b) {
+                    (Ok(a), Ok(b)) => {
+                        let (ia, ib) = (a.info(), b.info());
+                        assert_eq!(ia.hypothesis, ib.hypothesis);
+                        assert_eq!(ia.material_properties, ib.material_properties);
+                        assert_eq!(ia.internal_state_variables, ib.internal_state_variables);
+                        assert_eq!(ia.external_state_variables, ib.external_state_variables);
+                        println!("{name} / {hyp}: same names and sizes through MGIS");
+                    }
+                    (Err(x), Err(y)) => assert_eq!(x, y, "{name} / {hyp}"),
+                    _ => panic!(
+                        "{name} / {hyp}: native {a:?}, MGIS {b:?}",
+                        a = a.as_ref().err(),
+                        b = b.as_ref().err()
+                    ),
+                }
+            }
+        }
+    }
+
     fn err_native(lib: &Path, name: &str, hyp: &str) -> String {
         MFrontBehaviour::load(lib, name, hyp)
             .map(|_| ())
@@ -438,6 +465,12 @@ mod with_mgis {
     fn scenario(path: &Path, backend: &str, replace: Option<(&Path, &str)>) -> Scenario {
         let mut s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
         for m in &mut s.materials {
+            // `${NSPFEM_OGS_LIB}` without the variable: the library found here.
+            if let (Some(l), Some(ogs)) = (&m.library, ogs_lib()) {
+                if l.contains("${NSPFEM_OGS_LIB}") && std::env::var_os("NSPFEM_OGS_LIB").is_none() {
+                    m.library = Some(ogs.display().to_string());
+                }
+            }
             if let Some((lib, name)) = replace {
                 m.library = Some(lib.display().to_string());
                 m.behaviour = name.to_string();
@@ -591,10 +624,17 @@ mod with_mgis {
             )
         };
         let (mut a, mut b) = (sa.build().expect("native"), sb.build().expect("mgis"));
-        let t_end = (sa.time.end * 0.05).min(0.05);
+        let t_end = sa.time.end.min(0.5);
         let steps = same_histories(&mut a, &mut b, t_end);
+        let umax = a
+            .displacements()
+            .iter()
+            .map(|u| u[0].hypot(u[1]))
+            .fold(0.0, f64::max);
         println!(
-            "column collapse: {} nodes, {steps} steps to t = {t_end} s, every u, v, σ bit-identical",
+            "column collapse ({}): {} nodes, {steps} steps to t = {t_end} s, every u, v, σ \
+             bit-identical (largest displacement {umax:.3e} m)",
+            sa.materials[0].behaviour,
             a.n_nodes()
         );
     }
