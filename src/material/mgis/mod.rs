@@ -392,12 +392,15 @@ impl MgisBehaviour {
         let mut tf: sys::mgis_size_type = 0;
         let mut isv_total: sys::mgis_size_type = 0;
         let mut k: sys::mgis_size_type = 0;
-        // SAFETY (the four calls): live behaviour and valid output slots.
+        // SAFETY: live behaviour and a valid output slot.
         ok(unsafe { sys::mgis_bv_behaviour_get_gradients_size(&mut g, r.b) })?;
+        // SAFETY: live behaviour and a valid output slot.
         ok(unsafe { sys::mgis_bv_behaviour_get_thermodynamic_forces_size(&mut tf, r.b) })?;
+        // SAFETY: live behaviour and a valid output slot.
         ok(unsafe {
             sys::mgis_bv_behaviour_get_internal_state_variables_size(&mut isv_total, r.b)
         })?;
+        // SAFETY: live behaviour and a valid output slot.
         ok(unsafe { sys::mgis_bv_behaviour_get_tangent_operator_array_size(&mut k, r.b) })?;
         let stensor = native.hypothesis.stensor_size();
         if g != stensor || tf != stensor {
@@ -926,13 +929,14 @@ impl Behaviour for MgisBehaviour {
         })?;
         let b = self.ptr.as_ptr() as *const sys::mgis_bv_Behaviour;
         let st = match p.kind {
-            // SAFETY (the three calls): live behaviour, NUL-terminated name
-            // alive for the call, value checked to fit the parameter's type;
-            // MGIS reports a refused value in the status.
+            // SAFETY: live behaviour, NUL-terminated name alive for the
+            // call, a finite value; MGIS reports a refused value in the status.
             "real" => unsafe { sys::mgis_bv_behaviour_set_parameter(b, c.as_ptr(), value) },
+            // SAFETY: as above; the value is integral and fits an `int`.
             "int" => unsafe {
                 sys::mgis_bv_behaviour_set_integer_parameter(b, c.as_ptr(), value as c_int)
             },
+            // SAFETY: as above; the value is integral and fits a `u16`.
             _ => unsafe {
                 sys::mgis_bv_behaviour_set_unsigned_short_parameter(b, c.as_ptr(), value as u16)
             },
