@@ -39,7 +39,7 @@ use std::ptr::NonNull;
 use std::sync::Arc;
 
 use super::group::DEFAULT_TEMPERATURE;
-use super::mfront::{MFrontBehaviour, Metadata};
+use super::mfront::{MFrontBehaviour, Metadata, OutOfBoundsPolicy};
 use super::tensor::Isotropic;
 use super::{
     Behaviour, BehaviourInfo, Parameter, PointFailure, Points, Tangent, Variable, VariableKind,
@@ -681,6 +681,14 @@ impl MgisBehaviour {
         }
     }
 
+    /// Sets the out-of-bounds policy (global to the library, like
+    /// parameters). MGIS's C bindings have no call for it, so this goes
+    /// through the library's own setter, as the native loader does; same
+    /// errors.
+    pub fn set_out_of_bounds_policy(&self, policy: OutOfBoundsPolicy) -> Result<()> {
+        self.native.set_out_of_bounds_policy(policy)
+    }
+
     fn parameter_error(&self, name: &str, what: String) -> Error {
         Error::invalid(format!(
             "behaviour `{}` ({}): parameter `{name}`: {what}",
@@ -716,16 +724,23 @@ fn check_lengths(
     tangent: bool,
 ) -> std::result::Result<(), PointFailure> {
     let n = p.n;
+    // `usize::MAX` when the product overflows: no slice is that long, so the
+    // check fails instead of wrapping.
+    let times = |a: usize| n.saturating_mul(a);
     let checks = [
-        ("gradients0", p.gradients0.len(), n * l.gradients),
-        ("gradients1", p.gradients1.len(), n * l.gradients),
-        ("stress0", p.stress0.len(), n * l.gradients),
-        ("stress1", p.stress1.len(), n * l.gradients),
-        ("isv0", p.isv0.len(), n * l.isv),
-        ("isv1", p.isv1.len(), n * l.isv),
-        ("material_properties", p.material_properties.len(), n * l.mp),
-        ("esv0", p.esv0.len(), n * l.esv),
-        ("esv1", p.esv1.len(), n * l.esv),
+        ("gradients0", p.gradients0.len(), times(l.gradients)),
+        ("gradients1", p.gradients1.len(), times(l.gradients)),
+        ("stress0", p.stress0.len(), times(l.gradients)),
+        ("stress1", p.stress1.len(), times(l.gradients)),
+        ("isv0", p.isv0.len(), times(l.isv)),
+        ("isv1", p.isv1.len(), times(l.isv)),
+        (
+            "material_properties",
+            p.material_properties.len(),
+            times(l.mp),
+        ),
+        ("esv0", p.esv0.len(), times(l.esv)),
+        ("esv1", p.esv1.len(), times(l.esv)),
         ("density", p.density.len(), n),
     ];
     for (what, found, needed) in checks {
@@ -735,7 +750,7 @@ fn check_lengths(
     }
     if tangent {
         let found = p.tangent.as_ref().map_or(0, |t| t.len());
-        let needed = n * l.gradients * l.gradients;
+        let needed = times(l.gradients * l.gradients);
         if found < needed {
             return Err(too_short(p, "tangent", found, needed));
         }
@@ -868,6 +883,18 @@ impl Behaviour for MgisBehaviour {
                     } else {
                         0.5
                     },
+                });
+            }
+            // A behaviour that reports success with a non-finite stress would
+            // poison the model: a failure of this point (as natively).
+            // SAFETY: point `i`'s stress is inside `stress1` (checked above)
+            // and the behaviour has returned, so nothing else writes it now.
+            let sig = unsafe { std::slice::from_raw_parts(s1.add(i * g), g) };
+            if let Some(v) = sig.iter().find(|v| !v.is_finite()) {
+                return Err(PointFailure {
+                    point: p.first + i,
+                    message: format!("{behaviour} returned success with a non-finite stress ({v})"),
+                    rdt: 0.5,
                 });
             }
             if want_k && !direct {

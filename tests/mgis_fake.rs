@@ -1,0 +1,147 @@
+//! The MGIS backend (feature `mgis`) against the native loader on the small
+//! hand-written generic-interface library of `tests/mfront_fake.rs` (its C
+//! source is read from that file and compiled here with `cc`): the same
+//! refusal of API version 2, the same failures (message and proposed
+//! time-step scaling), the same refusal of a "success" with a NaN stress,
+//! the same speed of sound and parameters.
+//!
+//! Built without the feature, it prints `skipped: built without the mgis
+//! feature`.
+
+#[cfg(not(feature = "mgis"))]
+#[test]
+fn mgis_fake() {
+    println!("skipped: built without the mgis feature");
+}
+
+#[cfg(feature = "mgis")]
+mod with_mgis {
+    use std::path::PathBuf;
+    use std::process::Command;
+
+    use nspfem::material::mfront::MFrontBehaviour;
+    use nspfem::material::mgis::MgisBehaviour;
+    use nspfem::material::{Behaviour, PointFailure, Points, Tangent};
+
+    /// What MGIS 3.1 also needs of the fake library.
+    const MGIS_EXTRAS: &str = "
+unsigned short Fake_nInitializeFunctions = 0;
+unsigned short Fake_nPostProcessings = 0;
+";
+
+    /// The C source of `tests/mfront_fake.rs`, compiled into a library.
+    fn fake_library() -> Option<PathBuf> {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(root.join("tests/mfront_fake.rs")).ok()?;
+        let start = text.find("const SOURCE: &str = r#\"")? + "const SOURCE: &str = r#\"".len();
+        let end = start + text[start..].find("\"#;")?;
+        let dir = std::env::temp_dir().join(format!("nspfem-mgis-fake-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let src = dir.join("fake.c");
+        let lib = dir.join("libfake.so");
+        // MGIS reads a few symbols that nspfem's reader does without (it
+        // refuses the library otherwise, naming the missing symbol).
+        let source = format!("{}\n{MGIS_EXTRAS}", &text[start..end]);
+        std::fs::write(&src, source).unwrap();
+        match Command::new("cc")
+            .args(["-shared", "-fPIC", "-O1", "-o"])
+            .arg(&lib)
+            .arg(&src)
+            .arg("-lm")
+            .output()
+        {
+            Ok(o) if o.status.success() => Some(lib),
+            Ok(o) => panic!(
+                "cc failed to compile the test library: {}",
+                String::from_utf8_lossy(&o.stderr)
+            ),
+            Err(e) => {
+                println!("skipped: no C compiler `cc` ({e})");
+                None
+            }
+        }
+    }
+
+    /// One point from zero to `eps1` with stiffness `k`: stress, ISV,
+    /// outcome.
+    fn one(b: &dyn Behaviour, eps1: [f64; 4]) -> (Vec<u64>, Vec<u64>, Result<(), PointFailure>) {
+        let (e0, s0, z0) = ([0.0; 4], [0.0; 4], [0.0; 1]);
+        let (mut s1, mut z1) = ([0.0; 4], [0.0; 1]);
+        let mp = [1e6];
+        let esv = [293.15];
+        let rho = [2000.0];
+        let r = b.integrate(
+            1.0,
+            Tangent::None,
+            Points {
+                n: 1,
+                first: 0,
+                gradients0: &e0,
+                gradients1: &eps1,
+                stress0: &s0,
+                stress1: &mut s1,
+                isv0: &z0,
+                isv1: &mut z1,
+                material_properties: &mp,
+                esv0: &esv,
+                esv1: &esv,
+                density: &rho,
+                tangent: None,
+            },
+        );
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        (bits(&s1), bits(&z1), r)
+    }
+
+    #[test]
+    fn fake_library_same_through_mgis() {
+        let Some(lib) = fake_library() else { return };
+        let e = |r: Result<(), nspfem::Error>| r.unwrap_err().to_string();
+        let ea = e(MFrontBehaviour::load(&lib, "Fake2", "PlaneStrain").map(|_| ()));
+        let eb = e(MgisBehaviour::load(&lib, "Fake2", "PlaneStrain").map(|_| ()));
+        assert_eq!(ea, eb);
+        println!("same error: {ea}");
+        let a =
+            MFrontBehaviour::load(&lib, "Fake", "PlaneStrain").unwrap_or_else(|e| panic!("{e}"));
+        let b = MgisBehaviour::load(&lib, "Fake", "PlaneStrain").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(a.info().material_properties, b.info().material_properties);
+        assert_eq!(
+            a.info().external_state_variables,
+            b.info().external_state_variables
+        );
+        // Speed of sound (the fake has no elastic properties).
+        assert_eq!(a.wave_speed(&[1e6], 2000.0), b.wave_speed(&[1e6], 2000.0));
+        assert_eq!(
+            a.speed_of_sound(&[1e6], 2000.0).unwrap().to_bits(),
+            b.speed_of_sound(&[1e6], 2000.0).unwrap().to_bits()
+        );
+        // A small increment, then one above `limit` (message, rdt 0.25).
+        for eps in [[1e-3, -2e-3, 0.0, 5e-4], [0.5, 0.0, 0.0, 0.0]] {
+            let (ra, rb) = (one(&a, eps), one(&b, eps));
+            assert_eq!(ra, rb, "increment {eps:?}");
+            println!("increment {eps:?}: {:?} with both backends", ra.2);
+        }
+        // mode 1: always failing; mode 2: success with a NaN stress.
+        for (mode, what) in [(1.0, "always failing"), (2.0, "non-finite")] {
+            b.set_parameter("mode", mode)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let (ra, rb) = (one(&a, [1e-3; 4]), one(&b, [1e-3; 4]));
+            assert_eq!(ra.2, rb.2, "mode {mode}");
+            let f = ra.2.unwrap_err();
+            assert!(f.message.contains(what), "{f:?}");
+            println!("mode {mode}: {f:?} with both backends");
+        }
+        a.set_parameter("mode", 0.0).unwrap();
+        // Parameter errors.
+        for (n, v) in [
+            ("mode", 70000.0),
+            ("mode", 0.5),
+            ("limit", f64::INFINITY),
+            ("nope", 1.0),
+        ] {
+            let ea = a.set_parameter(n, v).unwrap_err().to_string();
+            let eb = b.set_parameter(n, v).unwrap_err().to_string();
+            assert_eq!(ea, eb);
+        }
+    }
+}
