@@ -25,7 +25,8 @@
 //!   (an error names any disagreement);
 //! - integration fills one `mgis_bv_BehaviourDataView` per point over the
 //!   caller's arrays (no copy, no allocation) and calls `mgis_bv_integrate`;
-//!   failures are reported with the native messages;
+//!   failures are reported with the native messages (a "success" with a
+//!   non-finite stress is a failure of the point, as natively);
 //! - parameters are set through `mgis_bv_behaviour_set_parameter` (and the
 //!   integer and unsigned-short variants).
 //!
