@@ -432,7 +432,50 @@ fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointF
     Ok(())
 }
 
-fn message(buf: &[c_char; ERROR_MESSAGE_SIZE]) -> String {
+/// The failure of a call that returned `r` (0 or −1), with the behaviour's
+/// message when it wrote one and its proposed time-step factor `rdt`.
+/// Shared by the native loader and the MGIS backend, so that both report
+/// the same thing.
+pub(crate) fn call_failure(
+    behaviour: &str,
+    r: c_int,
+    msg: &[c_char; ERROR_MESSAGE_SIZE],
+    rdt: f64,
+    point: usize,
+) -> PointFailure {
+    let mut m = message(msg);
+    if m.is_empty() {
+        m = match r {
+            0 => format!("{behaviour} asks for a smaller time step (returned 0)"),
+            -1 => format!("{behaviour}: integration failed (returned -1, no message)"),
+            _ => format!("{behaviour} returned the unexpected value {r}"),
+        };
+    }
+    PointFailure {
+        point,
+        message: m,
+        rdt: if rdt.is_finite() && rdt > 0.0 {
+            rdt
+        } else {
+            0.5
+        },
+    }
+}
+
+/// A failure when a behaviour reported success with a non-finite stress.
+pub(crate) fn non_finite_stress(
+    behaviour: &str,
+    sig: &[f64],
+    point: usize,
+) -> Option<PointFailure> {
+    sig.iter().find(|v| !v.is_finite()).map(|v| PointFailure {
+        point,
+        message: format!("{behaviour} returned success with a non-finite stress ({v})"),
+        rdt: 0.5,
+    })
+}
+
+pub(crate) fn message(buf: &[c_char; ERROR_MESSAGE_SIZE]) -> String {
     let bytes: Vec<u8> = buf
         .iter()
         .take_while(|&&c| c != 0)
@@ -547,35 +590,15 @@ pub(crate) fn integrate_points(
         // aliases them. The call does not retain any pointer.
         let r = unsafe { fun(&mut data) };
         if r != 1 {
-            let mut m = message(&msg);
-            if m.is_empty() {
-                m = match r {
-                    0 => format!("{behaviour} asks for a smaller time step (returned 0)"),
-                    -1 => format!("{behaviour}: integration failed (returned -1, no message)"),
-                    _ => format!("{behaviour} returned the unexpected value {r}"),
-                };
-            }
-            return Err(PointFailure {
-                point: p.first + i,
-                message: m,
-                rdt: if rdt.is_finite() && rdt > 0.0 {
-                    rdt
-                } else {
-                    0.5
-                },
-            });
+            return Err(call_failure(behaviour, r, &msg, rdt, p.first + i));
         }
         // A behaviour that reports success with a non-finite stress would
         // poison the model: report it as a failure of this point.
         // SAFETY: point `i`'s stress is inside `stress1` (checked above) and
         // the behaviour has returned, so nothing else writes it now.
         let sig = unsafe { std::slice::from_raw_parts(s1.add(i * g), g) };
-        if let Some(v) = sig.iter().find(|v| !v.is_finite()) {
-            return Err(PointFailure {
-                point: p.first + i,
-                message: format!("{behaviour} returned success with a non-finite stress ({v})"),
-                rdt: 0.5,
-            });
+        if let Some(f) = non_finite_stress(behaviour, sig, p.first + i) {
+            return Err(f);
         }
         if want_k && !direct {
             // SAFETY: `tangent_ptr` holds at least `n·g²` values; the scratch

@@ -16,6 +16,9 @@
 
 mod elf;
 mod loader;
+
+#[cfg(feature = "mgis")]
+pub(crate) use loader::{call_failure, message, non_finite_stress, ERROR_MESSAGE_SIZE};
 pub mod metadata;
 
 use std::path::Path;

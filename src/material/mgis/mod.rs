@@ -40,7 +40,10 @@ use std::ptr::NonNull;
 use std::sync::Arc;
 
 use super::group::DEFAULT_TEMPERATURE;
-use super::mfront::{MFrontBehaviour, Metadata, OutOfBoundsPolicy};
+use super::mfront::{
+    call_failure, message, non_finite_stress, MFrontBehaviour, Metadata, OutOfBoundsPolicy,
+    ERROR_MESSAGE_SIZE,
+};
 use super::tensor::Isotropic;
 use super::{
     Behaviour, BehaviourInfo, Parameter, PointFailure, Points, Tangent, Variable, VariableKind,
@@ -48,8 +51,6 @@ use super::{
 };
 use crate::error::{Error, Result};
 
-/// Size of the error-message buffer handed to the behaviour (MGIS's 512).
-const ERROR_MESSAGE_SIZE: usize = 512;
 /// Largest tangent-operator array (all blocks) accepted; size of the scratch
 /// buffer for `K`.
 const MAX_TANGENT_SIZE: usize = 256;
@@ -699,15 +700,6 @@ impl MgisBehaviour {
     }
 }
 
-fn message(buf: &[c_char; ERROR_MESSAGE_SIZE]) -> String {
-    let bytes: Vec<u8> = buf
-        .iter()
-        .take_while(|&&c| c != 0)
-        .map(|&c| c as u8)
-        .collect();
-    String::from_utf8_lossy(&bytes).trim().to_string()
-}
-
 fn too_short(p: &Points<'_>, what: &str, found: usize, needed: usize) -> PointFailure {
     PointFailure {
         point: p.first,
@@ -868,35 +860,15 @@ impl Behaviour for MgisBehaviour {
             // pointer. The status only repeats `r`.
             let _ = unsafe { sys::mgis_bv_integrate(&mut r, &mut data, b) };
             if r != 1 {
-                let mut m = message(&msg);
-                if m.is_empty() {
-                    m = match r {
-                        0 => format!("{behaviour} asks for a smaller time step (returned 0)"),
-                        -1 => format!("{behaviour}: integration failed (returned -1, no message)"),
-                        _ => format!("{behaviour} returned the unexpected value {r}"),
-                    };
-                }
-                return Err(PointFailure {
-                    point: p.first + i,
-                    message: m,
-                    rdt: if rdt.is_finite() && rdt > 0.0 {
-                        rdt
-                    } else {
-                        0.5
-                    },
-                });
+                return Err(call_failure(behaviour, r, &msg, rdt, p.first + i));
             }
             // A behaviour that reports success with a non-finite stress would
             // poison the model: a failure of this point (as natively).
             // SAFETY: point `i`'s stress is inside `stress1` (checked above)
             // and the behaviour has returned, so nothing else writes it now.
             let sig = unsafe { std::slice::from_raw_parts(s1.add(i * g), g) };
-            if let Some(v) = sig.iter().find(|v| !v.is_finite()) {
-                return Err(PointFailure {
-                    point: p.first + i,
-                    message: format!("{behaviour} returned success with a non-finite stress ({v})"),
-                    rdt: 0.5,
-                });
+            if let Some(f) = non_finite_stress(behaviour, sig, p.first + i) {
+                return Err(f);
             }
             if want_k && !direct {
                 // SAFETY: `tangent_ptr` holds at least `n·g²` values; the
