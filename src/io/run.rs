@@ -399,7 +399,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             return;
         }
         let path = out_dir.join(format!("snapshot_t{:07.3}.png", m.time()));
-        match super::snapshot::draw(m, &path, &snap_field, snap_fn) {
+        match super::snapshot::draw(m, &path, &snap_field, snap_fn, s.output.snapshot_range) {
             Ok(()) => snapshots.push(path),
             Err(e) => snapshot_note = Value::String(format!("snapshots skipped: {e}")),
         }

@@ -236,6 +236,10 @@ pub struct OutputSpec {
     /// `equivalent_plastic_strain`).
     #[serde(default)]
     pub snapshot_field: Option<String>,
+    /// Colour range `[low, high]` of the snapshots (default: the field's
+    /// minimum to its 98th percentile); values beyond take the end colours.
+    #[serde(default)]
+    pub snapshot_range: Option<[f64; 2]>,
 }
 
 /// `[analysis]`: figures computed at the end of a run.

@@ -12,7 +12,13 @@ use crate::solver::Model;
 /// Draws the kept triangles of `m` at their current positions, each filled
 /// with the colour of the mean of `field` over its three nodes (viridis, from
 /// the field's minimum to its 98th percentile), into `path`.
-pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64) -> Result<()> {
+pub fn draw(
+    m: &Model,
+    path: &Path,
+    name: &str,
+    field: fn(&Model, usize) -> f64,
+    range: Option<[f64; 2]>,
+) -> Result<()> {
     if !font_available() {
         return Err(Error::Output {
             path: path.into(),
@@ -30,8 +36,14 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     // shear bands; values above are drawn in the top colour.
     let mut sorted = values.clone();
     sorted.sort_by(f64::total_cmp);
-    let lo = sorted[0];
-    let mut hi = sorted[((sorted.len() - 1) as f64 * 0.98) as usize];
+    let (lo, mut hi, rule) = match range {
+        Some([a, b]) => (a, b, "given range"),
+        None => (
+            sorted[0],
+            sorted[((sorted.len() - 1) as f64 * 0.98) as usize],
+            "98th percentile",
+        ),
+    };
     let vmax = sorted[sorted.len() - 1];
     if hi.is_nan() || hi <= lo {
         hi = lo + 1.0;
@@ -51,7 +63,7 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     let root = BitMapBackend::new(path, (w, hgt)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let title = format!(
-        "t = {:.3} s, {name}: {lo:.3} (dark) to {hi:.3} (yellow: 98th percentile and above; max {vmax:.3})",
+        "t = {:.3} s, {name}: {lo:.3} (dark) to {hi:.3} (yellow: {rule} and above; max {vmax:.3})",
         m.time()
     );
     let mut chart = ChartBuilder::on(&root)
@@ -73,7 +85,7 @@ pub fn draw(m: &Model, path: &Path, name: &str, field: fn(&Model, usize) -> f64)
     chart
         .draw_series(m.mesh().triangles().iter().map(|t| {
             let v = t.iter().map(|&i| values[i as usize]).sum::<f64>() / 3.0;
-            let c = map.get_color_normalized(v.min(hi), lo, hi);
+            let c = map.get_color_normalized(v.clamp(lo, hi), lo, hi);
             let pts: Vec<(f64, f64)> = t
                 .iter()
                 .map(|&i| (x[i as usize][0], x[i as usize][1]))
