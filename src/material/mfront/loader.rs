@@ -396,7 +396,7 @@ fn too_short(p: &Points<'_>, what: &str, found: usize, needed: usize) -> PointFa
     }
 }
 
-fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointFailure> {
+pub(crate) fn check_lengths(l: &Layout, p: &Points<'_>, tangent: bool) -> Result<(), PointFailure> {
     let n = p.n;
     // `usize::MAX` when the product overflows: no slice is that long, so the
     // check fails instead of wrapping.

@@ -18,7 +18,9 @@ mod elf;
 mod loader;
 
 #[cfg(feature = "mgis")]
-pub(crate) use loader::{call_failure, message, non_finite_stress, ERROR_MESSAGE_SIZE};
+pub(crate) use loader::{
+    call_failure, check_lengths, message, non_finite_stress, ERROR_MESSAGE_SIZE,
+};
 pub mod metadata;
 
 use std::path::Path;
@@ -29,7 +31,8 @@ pub use metadata::{
     SUPPORTED_API_VERSION,
 };
 
-use loader::{IntegrateFn, Layout, Lib, Setters};
+pub(crate) use loader::Layout;
+use loader::{IntegrateFn, Lib, Setters};
 
 use super::group::DEFAULT_TEMPERATURE;
 use super::tensor::Isotropic;

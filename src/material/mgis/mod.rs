@@ -41,8 +41,8 @@ use std::sync::Arc;
 
 use super::group::DEFAULT_TEMPERATURE;
 use super::mfront::{
-    call_failure, message, non_finite_stress, MFrontBehaviour, Metadata, OutOfBoundsPolicy,
-    ERROR_MESSAGE_SIZE,
+    call_failure, check_lengths, message, non_finite_stress, Layout, MFrontBehaviour, Metadata,
+    OutOfBoundsPolicy, ERROR_MESSAGE_SIZE,
 };
 use super::tensor::Isotropic;
 use super::{
@@ -56,16 +56,6 @@ use crate::error::{Error, Result};
 const MAX_TANGENT_SIZE: usize = 256;
 /// Time-step increase factor passed in `rdt` (MGIS's default).
 const RDT_IN: f64 = 10.0;
-
-/// Floats per point that the behaviour reads and writes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Layout {
-    gradients: usize,
-    isv: usize,
-    mp: usize,
-    esv: usize,
-    tangent: usize,
-}
 
 /// A behaviour loaded by MGIS. `Send + Sync`: after loading, MGIS's
 /// behaviour description is only read, and `mgis_bv_integrate` keeps all
@@ -698,57 +688,6 @@ impl MgisBehaviour {
             self.path.display()
         ))
     }
-}
-
-fn too_short(p: &Points<'_>, what: &str, found: usize, needed: usize) -> PointFailure {
-    PointFailure {
-        point: p.first,
-        message: format!(
-            "internal error: array `{what}` has {found} values, the behaviour needs {needed} for {} points",
-            p.n
-        ),
-        rdt: 1.0,
-    }
-}
-
-fn check_lengths(
-    l: &Layout,
-    p: &Points<'_>,
-    tangent: bool,
-) -> std::result::Result<(), PointFailure> {
-    let n = p.n;
-    // `usize::MAX` when the product overflows: no slice is that long, so the
-    // check fails instead of wrapping.
-    let times = |a: usize| n.saturating_mul(a);
-    let checks = [
-        ("gradients0", p.gradients0.len(), times(l.gradients)),
-        ("gradients1", p.gradients1.len(), times(l.gradients)),
-        ("stress0", p.stress0.len(), times(l.gradients)),
-        ("stress1", p.stress1.len(), times(l.gradients)),
-        ("isv0", p.isv0.len(), times(l.isv)),
-        ("isv1", p.isv1.len(), times(l.isv)),
-        (
-            "material_properties",
-            p.material_properties.len(),
-            times(l.mp),
-        ),
-        ("esv0", p.esv0.len(), times(l.esv)),
-        ("esv1", p.esv1.len(), times(l.esv)),
-        ("density", p.density.len(), n),
-    ];
-    for (what, found, needed) in checks {
-        if found < needed {
-            return Err(too_short(p, what, found, needed));
-        }
-    }
-    if tangent {
-        let found = p.tangent.as_ref().map_or(0, |t| t.len());
-        let needed = times(l.gradients * l.gradients);
-        if found < needed {
-            return Err(too_short(p, "tangent", found, needed));
-        }
-    }
-    Ok(())
 }
 
 impl Behaviour for MgisBehaviour {
