@@ -36,7 +36,9 @@ use loader::{IntegrateFn, Lib, Setters};
 
 use super::group::DEFAULT_TEMPERATURE;
 use super::tensor::Isotropic;
-use super::{Behaviour, BehaviourInfo, Hypothesis, PointFailure, Points, Tangent, WaveSpeedSource};
+use super::{
+    Behaviour, BehaviourInfo, Hypothesis, Parameter, PointFailure, Points, Tangent, WaveSpeedSource,
+};
 use crate::error::{Error, Result};
 
 /// What a behaviour does when a variable leaves the bounds its source
@@ -284,36 +286,56 @@ impl Behaviour for MFrontBehaviour {
     }
 
     fn set_parameter(&self, name: &str, value: f64) -> Result<()> {
-        let Some(p) = self.metadata.parameters.iter().find(|p| p.name == name) else {
-            return Err(Error::UnknownName {
-                behaviour: self.info.name.clone(),
-                kind: "parameter".into(),
-                name: name.to_string(),
-                valid: self
-                    .metadata
-                    .parameters
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        };
-        let fits = match p.kind {
-            "real" => value.is_finite(),
-            "int" => value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64,
-            "ushort" => value.fract() == 0.0 && (0.0..=65535.0).contains(&value),
-            _ => false,
-        };
-        if !fits {
-            return Err(self.parameter_error(
-                name,
-                format!("{value} is not a valid value of a `{}` parameter", p.kind),
-            ));
-        }
+        let p = checked_parameter(
+            &self.metadata.parameters,
+            &self.info.name,
+            name,
+            value,
+            |w| self.parameter_error(name, w),
+        )?;
         self.setters
             .set(p.kind, name, value)
             .map_err(|e| self.parameter_error(name, e))
     }
+}
+
+/// The parameter `name` of `behaviour` among `params`, once `value` is
+/// checked to fit its kind (`real`: finite; `int`: integral, within `i32`;
+/// `ushort`: integral, within `u16`). An unknown name lists the valid ones;
+/// a value that does not fit goes through `error`. Shared by the native
+/// loader and the MGIS backend.
+pub(crate) fn checked_parameter<'a>(
+    params: &'a [Parameter],
+    behaviour: &str,
+    name: &str,
+    value: f64,
+    error: impl Fn(String) -> Error,
+) -> Result<&'a Parameter> {
+    let Some(p) = params.iter().find(|p| p.name == name) else {
+        return Err(Error::UnknownName {
+            behaviour: behaviour.to_string(),
+            kind: "parameter".into(),
+            name: name.to_string(),
+            valid: params
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    };
+    let fits = match p.kind {
+        "real" => value.is_finite(),
+        "int" => value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64,
+        "ushort" => value.fract() == 0.0 && (0.0..=65535.0).contains(&value),
+        _ => false,
+    };
+    if !fits {
+        return Err(error(format!(
+            "{value} is not a valid value of a `{}` parameter",
+            p.kind
+        )));
+    }
+    Ok(p)
 }
 
 /// Loads an MFront behaviour as a shareable trait object (what scenario

@@ -41,8 +41,8 @@ use std::sync::Arc;
 
 use super::group::DEFAULT_TEMPERATURE;
 use super::mfront::{
-    call_failure, check_lengths, message, non_finite_stress, Layout, MFrontBehaviour, Metadata,
-    OutOfBoundsPolicy, ERROR_MESSAGE_SIZE,
+    call_failure, check_lengths, checked_parameter, message, non_finite_stress, Layout,
+    MFrontBehaviour, Metadata, OutOfBoundsPolicy, ERROR_MESSAGE_SIZE,
 };
 use super::tensor::Isotropic;
 use super::{
@@ -837,32 +837,9 @@ impl Behaviour for MgisBehaviour {
     }
 
     fn set_parameter(&self, name: &str, value: f64) -> Result<()> {
-        let Some(p) = self.info.parameters.iter().find(|p| p.name == name) else {
-            return Err(Error::UnknownName {
-                behaviour: self.info.name.clone(),
-                kind: "parameter".into(),
-                name: name.to_string(),
-                valid: self
-                    .info
-                    .parameters
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        };
-        let fits = match p.kind {
-            "real" => value.is_finite(),
-            "int" => value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64,
-            "ushort" => value.fract() == 0.0 && (0.0..=65535.0).contains(&value),
-            _ => false,
-        };
-        if !fits {
-            return Err(self.parameter_error(
-                name,
-                format!("{value} is not a valid value of a `{}` parameter", p.kind),
-            ));
-        }
+        let p = checked_parameter(&self.info.parameters, &self.info.name, name, value, |w| {
+            self.parameter_error(name, w)
+        })?;
         let c = CString::new(name).map_err(|_| {
             self.parameter_error(name, format!("parameter name `{name}` contains a NUL"))
         })?;
