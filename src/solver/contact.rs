@@ -253,6 +253,12 @@ struct Hit {
     gap: f64,
     n: [f64; 2],
     t: [f64; 2],
+    /// The segment whose face the node touches (`NONE`: a vertex, with the
+    /// normal from the vertex to the node).
+    seg: u32,
+    /// The vertex (index of the segment it starts) within `push` of the
+    /// node, if any: the node may touch either face meeting there.
+    vertex: Option<usize>,
 }
 
 impl RigidBody {
@@ -439,7 +445,7 @@ impl RigidBody {
     }
 
     /// Closest feature of the body to `p` (reference frame).
-    fn closest(&self, p: [f64; 2], end_tol: f64, open_depth: f64) -> Option<Hit> {
+    fn closest(&self, p: [f64; 2], end_tol: f64, open_depth: f64, vertex_tol: f64) -> Option<Hit> {
         let mut best = (f64::INFINITY, 0usize, 0.0f64);
         for (k, s) in self.segments.iter().enumerate() {
             let r = sub(p, s.p);
@@ -507,18 +513,88 @@ impl RigidBody {
         } else {
             vertex_n
         };
+        // The vertex nearest the closest point, when it is within
+        // `vertex_tol` of the node (an interior projection close to an end
+        // included): a convex corner whose faces both qualify.
+        let ns = self.segments.len();
+        let vertex = if u <= 0.5 * s.len {
+            (self.closed || k > 0).then_some(k)
+        } else {
+            (self.closed || k < last).then_some((k + 1) % ns)
+        }
+        .filter(|&v| {
+            let d = sub(p, self.segments[v].p);
+            dot(d, d) <= vertex_tol * vertex_tol
+        });
         Some(Hit {
             gap,
             n,
             t: tangent_of(n),
+            seg: if interior { k as u32 } else { NONE },
+            vertex,
         })
+    }
+
+    /// The face of segment `k` as seen from `p`: its signed distance to the
+    /// segment's line, if `p` projects onto the segment within `ext` of its
+    /// ends.
+    fn face(&self, k: usize, p: [f64; 2], ext: f64) -> Option<Hit> {
+        let s = &self.segments[k];
+        let r = sub(p, s.p);
+        let u = dot(r, s.t);
+        (u >= -ext && u <= s.len + ext).then(|| Hit {
+            gap: dot(r, s.n),
+            n: s.n,
+            t: s.t,
+            seg: k as u32,
+            vertex: None,
+        })
+    }
+
+    /// At a vertex (a node within `push` of it), the face the node is in
+    /// contact with: of the two faces meeting there, those the node is on
+    /// or behind (gap ≤ `tol`) and approaching (`v_rel·n < 0`); the face of
+    /// the last step's contact `prev` if it is one of them, else the one
+    /// approached fastest. A node resting on the corner of a moving body
+    /// (the corner node of a footing or an anchor's top face) is carried by
+    /// the face it lies on, not released because it lies on the other
+    /// face's line too. `None`: neither face qualifies (keep the closest
+    /// feature).
+    fn vertex_face(
+        &self,
+        v: usize,
+        p: [f64; 2],
+        v_rel: [f64; 2],
+        prev: u32,
+        tol: f64,
+        push: f64,
+    ) -> Option<Hit> {
+        let ns = self.segments.len();
+        let before = if v > 0 { v - 1 } else { ns - 1 };
+        let mut best: Option<(f64, Hit)> = None;
+        for k in [before, v] {
+            let Some(h) = self.face(k, p, push) else {
+                continue;
+            };
+            let vn = dot(v_rel, h.n);
+            if h.gap > tol || vn >= 0.0 {
+                continue;
+            }
+            if k as u32 == prev {
+                return Some(h);
+            }
+            if !matches!(best, Some((b, _)) if b <= vn) {
+                best = Some((vn, h));
+            }
+        }
+        best.map(|b| b.1)
     }
 
     /// The first segment the path `p0 → p1` (reference frame) crosses from
     /// the material side to deeper than `push` on the rigid side.
     fn crossing(&self, p0: [f64; 2], p1: [f64; 2], push: f64, tol: f64) -> Option<Hit> {
         let mut best: Option<(f64, Hit)> = None;
-        for s in &self.segments {
+        for (k, s) in self.segments.iter().enumerate() {
             let (a, b) = (dot(sub(p0, s.p), s.n), dot(sub(p1, s.p), s.n));
             if !(a >= -push && b < -push) {
                 continue;
@@ -536,6 +612,8 @@ impl RigidBody {
                         gap: b,
                         n: s.n,
                         t: s.t,
+                        seg: k as u32,
+                        vertex: None,
                     },
                 ));
             }
@@ -552,9 +630,13 @@ pub struct RigidBodies {
     a_c: Vec<[f64; 2]>,
     /// Body of `a_c` (`u32::MAX`: none).
     a_c_body: Vec<u32>,
+    /// Segment of that body whose face the node touched (`u32::MAX`: a
+    /// vertex or none).
+    a_c_seg: Vec<u32>,
     reactions: Vec<Reaction>,
     next_a_c: Vec<[f64; 2]>,
     next_a_c_body: Vec<u32>,
+    next_a_c_seg: Vec<u32>,
     next_reactions: Vec<Reaction>,
     /// Contact impulse of each body on the material since it was added.
     impulses: Vec<[f64; 2]>,
@@ -647,10 +729,13 @@ impl RigidBodies {
         let n = nodes.x.len();
         self.a_c.resize(n, [0.0; 2]);
         self.a_c_body.resize(n, NONE);
+        self.a_c_seg.resize(n, NONE);
         self.next_a_c.clear();
         self.next_a_c.resize(n, [0.0; 2]);
         self.next_a_c_body.clear();
         self.next_a_c_body.resize(n, NONE);
+        self.next_a_c_seg.clear();
+        self.next_a_c_seg.resize(n, NONE);
         let t1 = t0 + dt;
         let tol = GAP_TOLERANCE * spacing;
         let push = PUSH_DEPTH * spacing;
@@ -694,11 +779,23 @@ impl RigidBodies {
                     || (p0[0].min(p1[0]) > bb[2])
                     || (p0[1].max(p1[1]) < bb[1])
                     || (p0[1].min(p1[1]) > bb[3]);
+                let vr = sub(v[j], vb);
                 let hit = if outside_box || !(free[0] || free[1]) {
                     None
                 } else {
-                    body.crossing(p0, p1, push, tol)
-                        .or_else(|| body.closest(p1, tol, open_depth))
+                    body.crossing(p0, p1, push, tol).or_else(|| {
+                        let h = body.closest(p1, tol, open_depth, push)?;
+                        let prev = if self.a_c_body[j] == bi as u32 {
+                            self.a_c_seg[j]
+                        } else {
+                            NONE
+                        };
+                        Some(
+                            h.vertex
+                                .and_then(|k| body.vertex_face(k, p1, vr, prev, tol, push))
+                                .unwrap_or(h),
+                        )
+                    })
                 };
                 if let Some(h) = hit.filter(|h| h.gap <= tol) {
                     if h.gap < -push {
@@ -711,7 +808,6 @@ impl RigidBodies {
                         }
                         r.pushed += 1;
                     }
-                    let vr = sub(v[j], vb);
                     let vn = dot(vr, h.n);
                     if vn < 0.0 {
                         let (cn, ct) = (dot(c, h.n).max(0.0), dot(c, h.t));
@@ -740,6 +836,7 @@ impl RigidBodies {
                             }
                         }
                         self.next_a_c_body[j] = bi as u32;
+                        self.next_a_c_seg[j] = h.seg;
                         r.contacts += 1;
                         let f = [m * impulse[0] / dt, m * impulse[1] / dt];
                         r.normal += dot(f, h.n);
@@ -782,6 +879,7 @@ impl RigidBodies {
         }
         std::mem::swap(&mut self.a_c, &mut self.next_a_c);
         std::mem::swap(&mut self.a_c_body, &mut self.next_a_c_body);
+        std::mem::swap(&mut self.a_c_seg, &mut self.next_a_c_seg);
         std::mem::swap(&mut self.reactions, &mut self.next_reactions);
         std::mem::swap(&mut self.impulses, &mut self.next_impulses);
     }
@@ -817,18 +915,18 @@ mod tests {
             Motion::Fixed,
         )
         .unwrap();
-        let h = b.closest([0.5, 0.9], 1e-6, 1.0).unwrap();
+        let h = b.closest([0.5, 0.9], 1e-6, 1.0, 0.0).unwrap();
         assert!(
             (h.gap + 0.1).abs() < 1e-12 && (h.n[1] - 1.0).abs() < 1e-12,
             "{h:?}"
         );
-        let h = b.closest([0.5, -0.2], 1e-6, 1.0).unwrap();
+        let h = b.closest([0.5, -0.2], 1e-6, 1.0, 0.0).unwrap();
         assert!(
             (h.gap - 0.2).abs() < 1e-12 && (h.n[1] + 1.0).abs() < 1e-12,
             "{h:?}"
         );
         // Outside a corner: normal along the diagonal, positive gap.
-        let h = b.closest([1.1, 1.1], 1e-6, 1.0).unwrap();
+        let h = b.closest([1.1, 1.1], 1e-6, 1.0, 0.0).unwrap();
         let s = 0.5f64.sqrt();
         assert!(
             (h.n[0] - s).abs() < 1e-12 && (h.n[1] - s).abs() < 1e-12,
@@ -840,10 +938,10 @@ mod tests {
     #[test]
     fn open_polyline_has_free_ends() {
         let b = RigidBody::fixed("floor", vec![[0.0, 0.0], [1.0, 0.0]], 0.3).unwrap();
-        assert!(b.closest([1.5, -0.01], 1e-6, 1.0).is_none());
-        let h = b.closest([0.5, -0.01], 1e-6, 1.0).unwrap();
+        assert!(b.closest([1.5, -0.01], 1e-6, 1.0, 0.0).is_none());
+        let h = b.closest([0.5, -0.01], 1e-6, 1.0, 0.0).unwrap();
         assert!((h.gap + 0.01).abs() < 1e-12);
-        assert!(b.closest([0.5, -2.0], 1e-6, 1.0).is_none());
+        assert!(b.closest([0.5, -2.0], 1e-6, 1.0, 0.0).is_none());
     }
 
     #[test]
@@ -863,6 +961,6 @@ mod tests {
             "{h:?}"
         );
         // The end point alone would see the bottom face with a positive gap.
-        assert!(b.closest([0.5, -0.05], 1e-6, 1.0).unwrap().gap > 0.0);
+        assert!(b.closest([0.5, -0.05], 1e-6, 1.0, 0.0).unwrap().gap > 0.0);
     }
 }
