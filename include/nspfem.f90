@@ -334,6 +334,16 @@ module nspfem
       integer(c_int64_t), intent(out) :: steps
       integer(c_int) :: nspfem_model_advance_to
     end function
+    function nspfem_model_settle(model, duration, use_gravity, gx, gy, damping, steps) &
+        bind(c, name="nspfem_model_settle")
+      import :: c_int, c_ptr, c_double, c_int32_t, c_int64_t
+      type(c_ptr), value :: model
+      real(c_double), value :: duration
+      integer(c_int32_t), value :: use_gravity
+      real(c_double), value :: gx, gy, damping
+      integer(c_int64_t), intent(out) :: steps
+      integer(c_int) :: nspfem_model_settle
+    end function
     function nspfem_model_time(model, time) bind(c, name="nspfem_model_time")
       import :: c_int, c_ptr, c_double
       type(c_ptr), value :: model

@@ -685,6 +685,26 @@ enum nspfem_status nspfem_model_advance_to(struct nspfem_model *model,
                                            uint64_t *steps);
 
 /**
+ * Settles the model before its run (see the Rust `Model::settle`):
+ * `duration` s of dynamics under the gravity `(gx, gy)` (m/s²) when
+ * `use_gravity` is non-zero, else under the model's gravity, with every
+ * free nodal velocity scaled by `1 − damping` after each step, rigid bodies
+ * held and prescribed velocities held at zero; then the settled state is
+ * the initial state (time and step count back to their values before the
+ * call, displacements and velocities zero, gravity back). Writes the
+ * number of settling steps to `*steps` when `steps` is not NULL. Only
+ * before the first step; `damping` in (0, 1). On failure the model is as
+ * before the call.
+ */
+enum nspfem_status nspfem_model_settle(struct nspfem_model *model,
+                                       double duration,
+                                       int32_t use_gravity,
+                                       double gx,
+                                       double gy,
+                                       double damping,
+                                       uint64_t *steps);
+
+/**
  * Writes the current time (s) to `*time`.
  */
 enum nspfem_status nspfem_model_time(const struct nspfem_model *model, double *time);

@@ -2,14 +2,16 @@
 //! `examples/rolling_stick.toml`) run through the scenario runner, against
 //! the rigid-cylinder solution; and a short run of `examples/anchor.toml`.
 //!
-//! The examples start stress-free (the cylinder is dropped onto the incline
-//! with its full weight at once), so the elastic cylinder bounces in its
-//! ovalisation mode for the first few tenths of a second and slips while
-//! unloaded. Measured centre-displacement errors: slip at most +1.1 % for
-//! t ≥ 0.5 s (+0.07 % at 2 s); stick +8.0 % at 0.5 s, at most +5.3 % for
-//! t ≥ 0.6 s, +1.0 % at 2 s. The stick example is therefore checked from
-//! t = 0.7 s; `tests/contact_rolling.rs` checks the 5 % criterion from
-//! t = 0.5 s after a settled start.
+//! The examples settle first (`[settle]`: 0.6 s under the normal component
+//! of gravity only, velocities damped) and start at rest, in equilibrium,
+//! with the full 60° gravity at t = 0. The criteria: centre
+//! displacement within 5 % of `½gt²(sinθ − μcosθ)` (slip) and `⅓gt² sinθ`
+//! (stick) for t ≥ 0.5 s, and the stick cylinder rolling (angular velocity
+//! within 10 % of v/R at 2 s). Measured: slip at most +1.8 % (at 0.5 s),
+//! stick at most +0.8 % (at 0.5 s), ωR/v = 0.999. Without the settling the
+//! stress-free cylinder is dropped with its full weight at once and bounces
+//! in its ovalisation mode for a few tenths of a second (stick: +8 % at
+//! 0.5 s).
 
 use std::path::Path;
 
@@ -36,8 +38,12 @@ fn run(file: &str) -> nspfem::io::RunResult {
     .expect("run")
 }
 
-fn worst_error(file: &str, from: f64, analytic: impl Fn(f64) -> f64) -> f64 {
-    let r = run(file);
+fn worst_error(
+    r: &nspfem::io::RunResult,
+    file: &str,
+    from: f64,
+    analytic: impl Fn(f64) -> f64,
+) -> f64 {
     let d = r.history.series("centre_disp").expect("centre_disp column");
     assert!(d.last().unwrap().0 >= 2.0 - 1e-9, "2 s simulated");
     let mut worst: f64 = 0.0;
@@ -57,7 +63,8 @@ fn worst_error(file: &str, from: f64, analytic: impl Fn(f64) -> f64) -> f64 {
 #[test]
 fn rolling_slip_example_matches_the_analytic_solution() {
     let mu = 0.3;
-    let e = worst_error("examples/rolling_slip.toml", 0.5, |t| {
+    let f = "examples/rolling_slip.toml";
+    let e = worst_error(&run(f), f, 0.5, |t| {
         0.5 * G * t * t * (THETA.sin() - mu * THETA.cos())
     });
     assert!(e.abs() <= 0.05, "error {:+.2} % > 5 %", 100.0 * e);
@@ -65,10 +72,33 @@ fn rolling_slip_example_matches_the_analytic_solution() {
 
 #[test]
 fn rolling_stick_example_matches_the_analytic_solution() {
-    let e = worst_error("examples/rolling_stick.toml", 0.7, |t| {
-        G * t * t * THETA.sin() / 3.0
-    });
+    let f = "examples/rolling_stick.toml";
+    let r = run(f);
+    let e = worst_error(&r, f, 0.5, |t| G * t * t * THETA.sin() / 3.0);
     assert!(e.abs() <= 0.05, "error {:+.2} % > 5 %", 100.0 * e);
+    // Rolling: ω = Σ m (r × v_rel) / Σ m r² about the centre of mass
+    // (clockwise when rolling down +x) against v/R at 2 s.
+    let m = &r.model;
+    let mass: f64 = m.masses().iter().sum();
+    let (mut c, mut v) = ([0.0; 2], [0.0; 2]);
+    for ((x, u), ms) in m.positions().iter().zip(m.velocities()).zip(m.masses()) {
+        for d in 0..2 {
+            c[d] += ms * x[d] / mass;
+            v[d] += ms * u[d] / mass;
+        }
+    }
+    let (mut l, mut i) = (0.0, 0.0);
+    for ((x, u), ms) in m.positions().iter().zip(m.velocities()).zip(m.masses()) {
+        let (rx, ry) = (x[0] - c[0], x[1] - c[1]);
+        l += ms * (rx * (u[1] - v[1]) - ry * (u[0] - v[0]));
+        i += ms * (rx * rx + ry * ry);
+    }
+    let ratio = (-l / i) * 1.6 / v[0];
+    eprintln!("{f}: omega R / v at 2 s = {ratio:.3}");
+    assert!(
+        (ratio - 1.0).abs() <= 0.1,
+        "omega R / v = {ratio:.3}: not rolling"
+    );
 }
 
 /// The anchor example for its first 0.6 s: its columns exist and the

@@ -333,3 +333,47 @@ fn bad_rigid_bodies_are_rejected_by_name() {
     ok(nspfem_model_step(m, null_mut()));
     nspfem_model_free(m);
 }
+
+/// `nspfem_model_settle` is `Model::settle`: the same settled state, the
+/// clock back at 0, and bad input rejected by name with the model kept.
+#[test]
+fn settle_matches_the_rust_api() {
+    let mut r = rust_model();
+    let m = c_model();
+    let before = get(m, nspfem_model_get_positions);
+    for (use_g, gx, damping, needle) in [
+        (0, 0.0, 1.0, "damping"),
+        (0, 0.0, f64::NAN, "damping"),
+        (1, f64::NAN, 0.02, "gx"),
+    ] {
+        let s = nspfem_model_settle(m, 0.2, use_g, gx, -10.0, damping, null_mut());
+        assert_eq!(s, nspfem_status::InvalidInput);
+        let e = last_error();
+        assert!(e.contains(needle), "{e}");
+    }
+    assert_eq!(get(m, nspfem_model_get_positions), before);
+    let mut steps = 0;
+    ok(nspfem_model_settle(m, 0.2, 1, 0.0, -5.0, 0.05, &mut steps));
+    let n = r.settle(0.2, Some([0.0, -5.0]), 0.05).unwrap();
+    assert_eq!(steps, n);
+    assert!(n > 10, "{n} settling steps");
+    let mut t = 1.0;
+    ok(nspfem_model_time(m, &mut t));
+    assert_eq!(t, 0.0);
+    assert_eq!(get(m, nspfem_model_get_positions), flat(r.positions()));
+    assert_eq!(get(m, nspfem_model_get_velocities), vec![0.0; 2 * N]);
+    assert_eq!(get(m, nspfem_model_get_displacements), vec![0.0; 2 * N]);
+    assert_ne!(flat(r.positions()), before, "the block settled");
+    for _ in 0..20 {
+        r.step().unwrap();
+        ok(nspfem_model_step(m, null_mut()));
+    }
+    assert_eq!(get(m, nspfem_model_get_positions), flat(r.positions()));
+    // Only before the first step.
+    assert_eq!(
+        nspfem_model_settle(m, 0.2, 0, 0.0, 0.0, 0.05, null_mut()),
+        nspfem_status::InvalidInput
+    );
+    assert!(last_error().contains("before the first step"));
+    nspfem_model_free(m);
+}

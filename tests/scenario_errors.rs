@@ -158,3 +158,17 @@ fn node_outside_every_kept_triangle_is_named() {
     let msg = e.to_string();
     assert!(msg.contains("node 25") && msg.contains("no mass"), "{msg}");
 }
+
+#[test]
+fn bad_settle_is_named() {
+    assert_fails(
+        "settle_damping",
+        &format!("{GOOD}\n[settle]\nduration = 0.1\ndamping = 1.5\n"),
+        &["[settle]", "damping", "1.5"],
+    );
+    assert_fails(
+        "settle_key",
+        &format!("{GOOD}\n[settle]\nduraton = 0.1\n"),
+        &["duraton"],
+    );
+}

@@ -619,6 +619,43 @@ pub extern "C" fn nspfem_model_advance_to(
     }}
 }
 
+/// Settles the model before its run (see the Rust `Model::settle`):
+/// `duration` s of dynamics under the gravity `(gx, gy)` (m/s²) when
+/// `use_gravity` is non-zero, else under the model's gravity, with every
+/// free nodal velocity scaled by `1 − damping` after each step, rigid bodies
+/// held and prescribed velocities held at zero; then the settled state is
+/// the initial state (time and step count back to their values before the
+/// call, displacements and velocities zero, gravity back). Writes the
+/// number of settling steps to `*steps` when `steps` is not NULL. Only
+/// before the first step; `damping` in (0, 1). On failure the model is as
+/// before the call.
+#[no_mangle]
+pub extern "C" fn nspfem_model_settle(
+    model: *mut nspfem_model,
+    duration: f64,
+    use_gravity: i32,
+    gx: f64,
+    gy: f64,
+    damping: f64,
+    steps: *mut u64,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_mut!(model, "model");
+        let g = if use_gravity != 0 {
+            check_finite("gx", gx)?;
+            check_finite("gy", gy)?;
+            Some([gx, gy])
+        } else {
+            None
+        };
+        let n = m.inner.settle(duration, g, damping)?;
+        if !steps.is_null() {
+            write_out!(steps, n);
+        }
+        Ok(())
+    }}
+}
+
 /// Writes the current time (s) to `*time`.
 #[no_mangle]
 pub extern "C" fn nspfem_model_time(model: *const nspfem_model, time: *mut f64) -> nspfem_status {

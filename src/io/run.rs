@@ -307,7 +307,7 @@ pub struct RunResult {
 /// `history.csv`, PNG plots and `summary.json`.
 pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<RunResult> {
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
-    let mut model = s.build()?;
+    let (mut model, settle_steps) = s.build_settled()?;
     let x0 = model.positions().to_vec();
     let probes: Vec<Probe> = s
         .probes
@@ -617,6 +617,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "title": s.title,
         "nodes": model.n_nodes(),
         "steps": model.steps(),
+        "settle_steps": settle_steps,
         "final_time": model.time(),
         "wall_seconds": wall_s,
         "dt_initial": model.dt0(),

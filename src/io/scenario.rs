@@ -83,6 +83,10 @@ pub struct Scenario {
     /// Mesh optimisation.
     #[serde(default)]
     pub optimisation: Option<OptimisationSpec>,
+    /// Settling before the run (damped dynamics from which the run starts
+    /// at rest, in equilibrium).
+    #[serde(default)]
+    pub settle: Option<SettleSpec>,
     /// Directory of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -302,6 +306,26 @@ pub struct OptimisationSpec {
     #[serde(default)]
     pub max_iterations: Option<u32>,
 }
+
+/// `[settle]`: damped dynamics before `t = 0` (see [`Model::settle`]):
+/// the run starts from the settled state, at rest, with time and
+/// displacements counted from there.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettleSpec {
+    /// Settling time, s.
+    pub duration: f64,
+    /// Gravity while settling, m/s² (default: the scenario's `gravity`).
+    #[serde(default)]
+    pub gravity: Option<[f64; 2]>,
+    /// Fraction of every free nodal velocity removed after each step
+    /// (default 0.02).
+    #[serde(default)]
+    pub damping: Option<f64>,
+}
+
+/// Default `[settle] damping`.
+pub const SETTLE_DAMPING: f64 = 0.02;
 
 /// One `[[materials]]` entry.
 #[derive(Debug, Clone, Deserialize)]
@@ -706,6 +730,13 @@ impl Scenario {
 
     /// Builds the model: nodes, materials, boundary conditions, initial state.
     pub fn build(&self) -> Result<Model> {
+        self.build_settled().map(|(m, _)| m)
+    }
+
+    /// [`Scenario::build`], and the number of `[settle]` steps (`None`
+    /// without `[settle]`). The settling comes last, after the initial
+    /// stress and before the initial velocity field.
+    pub fn build_settled(&self) -> Result<(Model, Option<u64>)> {
         let x = self.nodes()?;
         let mut model = Model::new(x, self.mesh.spacing, Some(self.mesh.alpha))?;
         let x = model.positions().to_vec();
@@ -794,24 +825,6 @@ impl Scenario {
                     .map_err(|e| self.err(format!("force[{k}]: {e}")))?;
             }
         }
-        if let Some(vf) = &self.initial.velocity {
-            let ex = vf.vx.as_deref().map(Expression::parse).transpose()?;
-            let ey = vf.vy.as_deref().map(Expression::parse).transpose()?;
-            for (j, p) in x.iter().enumerate() {
-                let vars = [("x", p[0]), ("y", p[1])];
-                let vx = ex
-                    .as_ref()
-                    .map(|e| e.eval(&vars))
-                    .transpose()?
-                    .unwrap_or(0.0);
-                let vy = ey
-                    .as_ref()
-                    .map(|e| e.eval(&vars))
-                    .transpose()?
-                    .unwrap_or(0.0);
-                model.set_velocity(j, [vx, vy])?;
-            }
-        }
         for (k, v) in self.velocity.iter().enumerate() {
             for j in self.node_set(&v.nodes, &x)? {
                 if let Some(vx) = v.vx {
@@ -826,24 +839,66 @@ impl Scenario {
                 }
             }
         }
+        // Initial stress before settling, initial velocity after it.
         if let Some(StressSpec::Geostatic { k0, surface }) = &self.initial.stress {
-            let poly = surface.clone().or_else(|| self.surface()).ok_or_else(|| {
-                self.err("initial.stress: give `surface` (the geometry has no polygon)")
-            })?;
-            let closed = surface.is_none();
-            let top = move |xq: f64| -> f64 {
-                if closed {
-                    nodes::top_at(&poly, xq).unwrap_or(f64::NEG_INFINITY)
-                } else {
-                    polyline_at(&poly, xq)
-                }
-            };
-            model
-                .set_geostatic_stress(*k0, top)
-                .map_err(|e| self.err(format!("initial.stress: {e}")))?;
+            self.set_geostatic(&mut model, *k0, surface.clone())?;
+        }
+        let settled = match &self.settle {
+            Some(st) => Some(
+                model
+                    .settle(
+                        st.duration,
+                        st.gravity,
+                        st.damping.unwrap_or(SETTLE_DAMPING),
+                    )
+                    .map_err(|e| self.err(format!("[settle]: {e}")))?,
+            ),
+            None => None,
+        };
+        if let Some(vf) = &self.initial.velocity {
+            let ex = vf.vx.as_deref().map(Expression::parse).transpose()?;
+            let ey = vf.vy.as_deref().map(Expression::parse).transpose()?;
+            // At the (settled) positions.
+            let xs = model.positions().to_vec();
+            for (j, p) in xs.iter().enumerate() {
+                let vars = [("x", p[0]), ("y", p[1])];
+                let vx = ex
+                    .as_ref()
+                    .map(|e| e.eval(&vars))
+                    .transpose()?
+                    .unwrap_or(0.0);
+                let vy = ey
+                    .as_ref()
+                    .map(|e| e.eval(&vars))
+                    .transpose()?
+                    .unwrap_or(0.0);
+                model.set_velocity(j, [vx, vy])?;
+            }
         }
         model.prepare()?;
-        Ok(model)
+        Ok((model, settled))
+    }
+
+    fn set_geostatic(
+        &self,
+        model: &mut Model,
+        k0: f64,
+        surface: Option<Vec<[f64; 2]>>,
+    ) -> Result<()> {
+        let poly = surface.clone().or_else(|| self.surface()).ok_or_else(|| {
+            self.err("initial.stress: give `surface` (the geometry has no polygon)")
+        })?;
+        let closed = surface.is_none();
+        let top = move |xq: f64| -> f64 {
+            if closed {
+                nodes::top_at(&poly, xq).unwrap_or(f64::NEG_INFINITY)
+            } else {
+                polyline_at(&poly, xq)
+            }
+        };
+        model
+            .set_geostatic_stress(k0, top)
+            .map_err(|e| self.err(format!("initial.stress: {e}")))
     }
 }
 

@@ -52,6 +52,16 @@
 //!   the vertex to the node (the vertex pseudo-normal when they coincide), so
 //!   a convex corner is neither missed nor corrected twice. Past a free end of
 //!   an open polyline there is no contact.
+//! - A node within `push` of a convex vertex lies on (or just behind) both
+//!   faces meeting there: it is in contact with the face it approaches
+//!   (`v_rel·n < 0`), the face of its last step's contact if that one still
+//!   qualifies, else the one approached fastest. So the corner node of a
+//!   face that pushes (an anchor's top face moving up under it, a footing's
+//!   base) is carried by that face until it has slid more than `push` past
+//!   the face's end, instead of being released because it also lies on the
+//!   side face's line with a zero normal velocity. Measured on the strip
+//!   anchor (h = 0.1 m): Nc 4.81 with this rule, 4.29 without it (the top
+//!   face acted h/2 narrower).
 //! - A node that ends deeper than `push` (a hundredth of the node spacing)
 //!   inside a body, e.g. after crossing a thin body within one step, or
 //!   when a moving body runs into it, is moved back onto the surface (its
@@ -641,6 +651,8 @@ pub struct RigidBodies {
     /// Contact impulse of each body on the material since it was added.
     impulses: Vec<[f64; 2]>,
     next_impulses: Vec<[f64; 2]>,
+    /// While set, every body stays where it is at this time (settling).
+    frozen_at: Option<f64>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -750,10 +762,18 @@ impl RigidBodies {
             prescribed,
         } = nodes;
         for (bi, body) in self.bodies.iter().enumerate() {
-            let d0 = body.displacement(t0);
-            let d1 = body.displacement(t1);
-            let vb = body.velocity(t1);
-            let ab = body.motion.acceleration(t1);
+            let (d0, d1, vb, ab) = match self.frozen_at {
+                Some(tf) => {
+                    let d = body.displacement(tf);
+                    (d, d, [0.0; 2], [0.0; 2])
+                }
+                None => (
+                    body.displacement(t0),
+                    body.displacement(t1),
+                    body.velocity(t1),
+                    body.motion.acceleration(t1),
+                ),
+            };
             let mu = body.friction;
             let margin = open_depth + tol + push;
             let bb = [
@@ -872,6 +892,23 @@ impl RigidBodies {
         }
     }
 
+    /// Holds every body where it is at time `t` (`Some`), or lets them move
+    /// again (`None`), e.g. while a model settles before its run.
+    pub(crate) fn freeze(&mut self, t: Option<f64>) {
+        self.frozen_at = t;
+    }
+
+    /// Sets the accumulated contact impulses to zero.
+    pub(crate) fn reset_impulses(&mut self) {
+        for i in self
+            .impulses
+            .iter_mut()
+            .chain(self.next_impulses.iter_mut())
+        {
+            *i = [0.0; 2];
+        }
+    }
+
     /// Makes the state of the last [`RigidBodies::correct`] current.
     pub(crate) fn commit(&mut self) {
         if self.bodies.is_empty() {
@@ -942,6 +979,49 @@ mod tests {
         let h = b.closest([0.5, -0.01], 1e-6, 1.0, 0.0).unwrap();
         assert!((h.gap + 0.01).abs() < 1e-12);
         assert!(b.closest([0.5, -2.0], 1e-6, 1.0, 0.0).is_none());
+    }
+
+    #[test]
+    fn corner_node_is_carried_by_the_face_it_approaches() {
+        let b = RigidBody::new(
+            "anchor",
+            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.2], [0.0, 0.2]],
+            true,
+            0.3,
+            Motion::Fixed,
+        )
+        .unwrap();
+        let (tol, push) = (1e-8, 1e-3);
+        // Just below the top-right corner, on the side face's line (the body
+        // moved up by 1e-6 m under a node that sat on the corner).
+        let p = [1.0, 0.2 - 1e-6];
+        let h = b.closest(p, tol, 1.0, push).unwrap();
+        assert!(h.n[0] > 0.99 && h.gap.abs() < 1e-12, "closest: side {h:?}");
+        let v = h.vertex.expect("near a vertex");
+        // Relative motion into the top face: carried by the top face.
+        let f = b.vertex_face(v, p, [0.0, -1.0], NONE, tol, push).unwrap();
+        assert!(
+            (f.n[1] - 1.0).abs() < 1e-12 && (f.gap + 1e-6).abs() < 1e-12,
+            "{f:?}"
+        );
+        let top = f.seg;
+        // Moving away from both faces: neither.
+        assert!(b.vertex_face(v, p, [1.0, 0.5], NONE, tol, push).is_none());
+        // Approaching both: the face of the last step's contact is kept,
+        // else the one approached faster.
+        let faster = b.vertex_face(v, p, [-1.0, -0.1], NONE, tol, push).unwrap();
+        assert!(faster.n[0] > 0.99, "{faster:?}");
+        let kept = b.vertex_face(v, p, [-1.0, -0.1], top, tol, push).unwrap();
+        assert_eq!(kept.seg, top);
+        // Slid off the top face's end by more than push: no longer on it.
+        let off = [1.0 + 2e-3, 0.2 - 1e-6];
+        assert!(b.closest(off, tol, 1.0, push).unwrap().vertex.is_none());
+        // Far from the corners: no vertex.
+        assert!(b
+            .closest([0.5, 0.3], tol, 1.0, push)
+            .unwrap()
+            .vertex
+            .is_none());
     }
 
     #[test]

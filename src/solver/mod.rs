@@ -724,6 +724,114 @@ impl Model {
         self.dt = self.cfl_dt(&self.mesh);
     }
 
+    /// Settles the model before its run: `duration` s of dynamics under
+    /// `gravity` (m/s²; `None`: the model's gravity) with every free nodal
+    /// velocity scaled by `1 − damping` after each step (dynamic
+    /// relaxation), rigid bodies held where they are and prescribed
+    /// velocities held at zero. Then the settled state becomes the initial
+    /// state: the clock goes back to the time the settling started, the step
+    /// count to 0, displacements to zero (the settled positions become the
+    /// initial positions), velocities to zero (prescribed ones to their
+    /// values), gravity back to the model's, and the rigid bodies' impulses
+    /// to zero; stresses, internal variables, the internal work (it counts
+    /// from the unsettled state) and resting contacts are kept.
+    ///
+    /// For starting a contact or gravity problem from equilibrium instead of
+    /// dropping a stress-free body (the rolling cylinder's settled start,
+    /// the trapdoor's settled soil of the paper). Returns the number of
+    /// settling steps. Only before the first step; `damping` in (0, 1).
+    /// On failure the model is as before the call.
+    pub fn settle(
+        &mut self,
+        duration: f64,
+        gravity: Option<[f64; 2]>,
+        damping: f64,
+    ) -> Result<u64> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(Error::invalid(format!(
+                "settle: duration {duration} must be a positive time in s"
+            )));
+        }
+        if !(damping.is_finite() && damping > 0.0 && damping < 1.0) {
+            return Err(Error::invalid(format!(
+                "settle: damping {damping} must lie in (0, 1) (fraction of the velocity removed per step)"
+            )));
+        }
+        if self.steps != 0 {
+            return Err(Error::invalid(format!(
+                "settle: only before the first step ({} steps taken)",
+                self.steps
+            )));
+        }
+        let saved = self.clone();
+        match self.settle_steps(duration, gravity, damping) {
+            Ok(n) => {
+                let t_start = saved.time;
+                self.rigid_bodies.freeze(None);
+                self.rigid_bodies.reset_impulses();
+                self.gravity = saved.gravity;
+                self.prescribed_v = saved.prescribed_v.clone();
+                for j in 0..self.x.len() {
+                    for d in 0..2 {
+                        self.v[j][d] = if self.prescribed[j][d] {
+                            self.prescribed_v[j][d]
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+                self.u.iter_mut().for_each(|u| *u = [0.0; 2]);
+                self.x0.copy_from_slice(&self.x);
+                self.time = t_start;
+                self.steps = 0;
+                self.last_optimisation_step = 0;
+                self.prepared = false;
+                self.prepare()?;
+                Ok(n)
+            }
+            Err(e) => {
+                *self = saved;
+                Err(e)
+            }
+        }
+    }
+
+    fn settle_steps(
+        &mut self,
+        duration: f64,
+        gravity: Option<[f64; 2]>,
+        damping: f64,
+    ) -> Result<u64> {
+        if let Some(g) = gravity {
+            self.set_gravity(g)?;
+        }
+        let t_start = self.time;
+        self.rigid_bodies.freeze(Some(t_start));
+        self.prescribed_v.iter_mut().for_each(|v| *v = [0.0; 2]);
+        for j in 0..self.x.len() {
+            for d in 0..2 {
+                if self.prescribed[j][d] {
+                    self.v[j][d] = 0.0;
+                }
+            }
+        }
+        let t_end = t_start + duration;
+        let mut n = 0;
+        while self.time < t_end - 1e-12 * duration.max(1.0) {
+            self.step_capped(t_end - self.time)?;
+            n += 1;
+            let keep = 1.0 - damping;
+            for (v, p) in self.v.iter_mut().zip(&self.prescribed) {
+                for d in 0..2 {
+                    if !p[d] {
+                        v[d] *= keep;
+                    }
+                }
+            }
+        }
+        Ok(n)
+    }
+
     /// Steps until `t_end` (s), shortening the last step to end on it.
     /// Returns the number of steps taken.
     pub fn advance_to(&mut self, t_end: f64) -> Result<u64> {
