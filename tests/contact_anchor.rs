@@ -17,23 +17,28 @@
 //! # Measured (Nc = mean resistance of the last 20 % of the pull / su)
 //! | set-up | nodes | Nc | last 20 % spread | KE / internal work (max after 0.01 B, end) |
 //! | --- | --- | --- | --- | --- |
-//! | CI: h 0.1, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 1061 | 4.28 | 2.3 % | 4.2e-2, 3.1e-3 |
-//! | same, 3.5 m wide | 1471 | 4.29 | 3.4 % | 5.2e-2, 3.5e-3 |
-//! | same, μ = 0 / μ = 1 | 1061 | 4.24 / 4.28 | | |
-//! | same, triangular lattice (polygon generator) | 1200 | 4.26 | 0.9 % | |
-//! | paper's: h 0.1, 4 m × 5 m, 0.02 m/s for 5 s | 2086 | 4.29 | 0.4 % | 4.4e-3, 1.6e-4 |
-//! | fine: h 0.05, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 4101 | 4.51 | 3.8 % | 4.1e-2, 3.8e-3 |
+//! | CI: h 0.1, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 1061 | 4.73 | 2.3 % | 4.8e-2, 4.1e-3 |
+//! | same, 3.5 m wide | 1471 | 4.76 | 3.2 % | 6.5e-2, 5.0e-3 |
+//! | same, μ = 1 | 1061 | 4.78 | 2.9 % | |
+//! | same, μ = 0 (smooth) | 1061 | 4.25 | 1.7 % | |
+//! | same, triangular lattice (polygon generator) | 1200 | 4.63 | 2.8 % | 3.4e-2, 3.5e-3 |
+//! | fine: h 0.05, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 4101 | 4.71 | 2.4 % | 4.3e-2, 3.8e-3 |
+//! | paper's (`examples/anchor.toml`): h 0.1, 4 m × 5 m, 0.02 m/s for 5 s | 2086 | 4.72 (peak 4.81) | 1.3 % | 1.0e-2, 2.4e-4 |
 //!
-//! Neither the domain size, the pull rate nor the friction changes Nc; the
-//! node spacing does: at the h = 0.1 m this NSPFEM gives 4.28–4.29,
-//! below the lower bound 4.5 (the nodal integration is soft on coarse
-//! node sets and converges from below: 4.51 at h = 0.05 m). The CI test
-//! (h = 0.1 m) therefore checks the plateau, the rise to it, a small
-//! kinetic energy and Nc in [4.0, 5.8]; `anchor_fine` (ignored, about a
-//! minute) checks the issue's [4.5, 5.8] at h = 0.05 m and `anchor_full`
-//! (ignored, about 70 s) runs the paper's set-up. Environment variables
-//! (ALPHA, VOID, W, HS, SPEED, TEND, TRI, MU) change the CI set-up for such
-//! studies.
+//! Nc is converged in the node spacing (4.73 at h = 0.1 m, 4.71 at 0.05 m)
+//! and in the domain size, below the paper's 5.1 (which the paper calls
+//! slightly above Song et al.'s value for a thinner anchor). What matters is
+//! the corner node of the anchor's top face (where it meets the side face):
+//! it is carried by the top face (`src/solver/contact.rs`, vertex rule).
+//! Released, as before that rule, the soil saw a top face h/2 narrower and Nc
+//! was 4.28 at h = 0.1 m and 4.51 at 0.05 m. A smooth anchor (μ = 0) lets the
+//! corner node slide off the top face's end early in the pull, which gives
+//! back that h/2 (4.25); with the μ = 0.3 friction holds it. The CI
+//! test (h = 0.1 m, faster pull) checks the 4.5 ≤ Nc ≤ 5.8, the rise
+//! to a plateau and a small kinetic energy; `anchor_fine` (ignored, about
+//! 80 s) checks the same at h = 0.05 m and `anchor_full` (ignored, about
+//! 80 s) runs the paper's set-up. Environment variables (ALPHA, VOID, W, HS,
+//! SPEED, TEND, TRI, MU) change the CI set-up for such studies.
 
 use nspfem::io::nodes::{self, Lattice};
 use nspfem::material::builtin::builtin;
@@ -258,10 +263,12 @@ fn report(name: &str, p: &Pull) {
     );
 }
 
-fn check(p: &Pull, nc_min: f64) {
+/// The criteria: 4.5 ≤ Nc ≤ 5.8, a plateau (the last 20 % of the
+/// pull within ±10 % of its mean), a rise to it, a small kinetic energy.
+fn check(p: &Pull) {
     assert!(
-        (nc_min..=5.8).contains(&p.nc),
-        "Nc = {:.3} outside [{nc_min}, 5.8]",
+        (4.5..=5.8).contains(&p.nc),
+        "Nc = {:.3} outside [4.5, 5.8]",
         p.nc
     );
     assert!(
@@ -299,7 +306,7 @@ fn anchor_pull_out_coarse() {
     };
     let p = pull(c);
     report("coarse", &p);
-    check(&p, 4.0);
+    check(&p);
 }
 
 /// The paper's set-up: 0.02 m/s for 5 s (0.1 B), in a 4 m × 5 m domain.
@@ -315,14 +322,14 @@ fn anchor_full() {
         ..COARSE
     });
     report("full", &p);
-    check(&p, 4.0);
+    check(&p);
 }
 
-/// The criterion 4.5 ≤ Nc ≤ 5.8 at h = 0.05 m (Nc = 4.51).
+/// The criterion 4.5 ≤ Nc ≤ 5.8 at h = 0.05 m (Nc = 4.71).
 #[test]
 #[ignore]
 fn anchor_fine() {
     let p = pull(Setup { h: 0.05, ..COARSE });
     report("fine", &p);
-    check(&p, 4.5);
+    check(&p);
 }
