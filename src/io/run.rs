@@ -128,6 +128,24 @@ pub fn unit_of(q: &str) -> &'static str {
     }
 }
 
+/// `"(unit)"` of a history column for plot labels: the probe's `unit`, else
+/// its quantity's SI unit when it is not scaled; `""` when unknown.
+fn column_unit(s: &Scenario, column: &str) -> String {
+    let u = match s.probes.iter().find(|p| p.name == column) {
+        Some(p) => match &p.unit {
+            Some(u) => u.clone(),
+            None if p.scale == 1.0 => unit_of(&p.quantity).to_string(),
+            None => String::new(),
+        },
+        None => unit_of(column).to_string(),
+    };
+    if u.is_empty() {
+        u
+    } else {
+        format!("({u})")
+    }
+}
+
 impl Probe {
     /// Builds a probe of a scenario.
     pub fn new(s: &Scenario, spec: &ProbeSpec, x: &[[f64; 2]]) -> Result<Probe> {
@@ -437,19 +455,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     let mut plots = Vec::new();
     let mut plot_note = Value::Null;
     if !opts.no_plots {
-        match plot_history(&history, out_dir, &|c: &str| {
-            let q = s
-                .probes
-                .iter()
-                .find(|p| p.name == c)
-                .map_or("", |p| p.quantity.as_str());
-            let u = unit_of(q);
-            if u.is_empty() {
-                String::new()
-            } else {
-                format!("({u})")
-            }
-        }) {
+        match plot_history(&history, out_dir, &|c: &str| column_unit(s, c)) {
             Ok(p) => plots = p,
             Err(e) => plot_note = Value::String(format!("plots skipped: {e}")),
         }
@@ -587,8 +593,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             match super::history::plot_xy(
                 &path,
                 &format!("{resistance} against {displacement}"),
-                &format!("{displacement} (m)"),
-                resistance,
+                &format!("{displacement} {}", column_unit(s, displacement)),
+                &format!("{resistance} {}", column_unit(s, resistance)),
                 &[("nspfem", &curve)],
             ) {
                 Ok(()) => plots.push(path),
@@ -649,4 +655,51 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         summary,
         out_dir: out_dir.to_path_buf(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plot_units_come_from_the_probe() {
+        let s: Scenario = toml::from_str(
+            r#"
+            [mesh]
+            spacing = 0.5
+            [[geometry]]
+            type = "rectangle"
+            origin = [0.0, 0.0]
+            size = [1.0, 1.0]
+            [time]
+            end = 1.0
+            output_interval = 0.5
+            [[materials]]
+            name = "m"
+            behaviour = "elastic"
+            density = 1.0
+            [[probes]]
+            name = "q"
+            quantity = "reaction_mean_y"
+            body = "b"
+            scale = 0.002
+            unit = "kPa"
+            [[probes]]
+            name = "q_scaled"
+            quantity = "reaction_mean_y"
+            body = "b"
+            scale = 0.002
+            [[probes]]
+            name = "f"
+            quantity = "reaction_mean_y"
+            body = "b"
+            "#,
+        )
+        .unwrap();
+        assert_eq!(column_unit(&s, "q"), "(kPa)");
+        // Scaled without a unit: none rather than the wrong one.
+        assert_eq!(column_unit(&s, "q_scaled"), "");
+        assert_eq!(column_unit(&s, "f"), "(N/m)");
+        assert_eq!(column_unit(&s, "min_altitude"), "(m)");
+    }
 }

@@ -458,6 +458,10 @@ pub struct ProbeSpec {
     /// N/m into a pressure in kPa.
     #[serde(default = "default_scale")]
     pub scale: f64,
+    /// Unit of the column, for plot labels (default: the quantity's SI unit,
+    /// or none when `scale` is not 1), e.g. `"kPa"`.
+    #[serde(default)]
+    pub unit: Option<String>,
     /// Reduction over the nodes: `mean` (mass-weighted for positions,
     /// displacements and velocities is NOT applied: arithmetic mean), `min`,
     /// `max`, `sum`.
