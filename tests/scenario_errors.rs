@@ -172,3 +172,18 @@ fn bad_settle_is_named() {
         &["duraton"],
     );
 }
+
+#[test]
+fn probe_of_an_unknown_material_is_named() {
+    let probe = "\n[[probes]]\nname = \"c\"\nquantity = \"x\"\nreduce = \"mass_mean\"\n";
+    assert_fails(
+        "probe_material",
+        &format!("{GOOD}{probe}material = \"blok\"\n"),
+        &["probes `c`", "blok", "block"],
+    );
+    assert_fails(
+        "probe_material_and_nodes",
+        &format!("{GOOD}{probe}material = \"block\"\nnodes = \"all\"\n"),
+        &["probes `c`", "not both"],
+    );
+}

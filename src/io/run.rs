@@ -198,7 +198,25 @@ impl Probe {
                 )))
             }
         };
-        let nodes = s.node_set(spec.nodes.as_deref().unwrap_or("all"), x)?;
+        let nodes = match (&spec.material, &spec.nodes) {
+            (Some(_), Some(_)) => {
+                return Err(bad("give `nodes` or `material`, not both".into()));
+            }
+            (Some(mat), None) => {
+                let m = s.materials.iter().find(|m| &m.name == mat).ok_or_else(|| {
+                    bad(format!(
+                        "no material named `{mat}`; materials: {}",
+                        s.materials
+                            .iter()
+                            .map(|m| m.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                })?;
+                s.node_set(m.nodes.as_deref().unwrap_or("all"), x)?
+            }
+            (None, n) => s.node_set(n.as_deref().unwrap_or("all"), x)?,
+        };
         Ok(Probe {
             name: spec.name.clone(),
             nodes,

@@ -444,6 +444,10 @@ pub struct ProbeSpec {
     /// Node set (default all).
     #[serde(default)]
     pub nodes: Option<String>,
+    /// Or the nodes of a material (e.g. its centre of mass: `x`, `y` with
+    /// `reduce = "mass_mean"`).
+    #[serde(default)]
+    pub material: Option<String>,
     /// Quantity: `x`, `y`, `ux`, `uy`, `vx`, `vy`, `speed`, `ax`, `ay`,
     /// `sxx`, `syy`, `szz`, `sxy` (Pa), `exx`, `eyy`, `exy`,
     /// `equivalent_plastic_strain`, `kinetic_energy` (J/m), `internal_work`
