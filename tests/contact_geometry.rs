@@ -215,22 +215,25 @@ fn moving_body_pushes_and_its_reaction_balances_momentum() {
 }
 
 /// A block dropped onto a floor under gravity: over 2 s the reaction's
-/// impulse is its weight times the time plus its momentum change, and its
-/// mean normal reaction is its weight.
+/// impulse is its weight times the time plus its momentum change. (Dropped
+/// stress-free, this soft block, squashed by a static strain of about 0.3,
+/// bounces for good: its mean normal reaction over 2 s is its weight only
+/// up to its final momentum, which depends on the phase (7 % of the
+/// weight's impulse here). Settled first, it rests:
+/// `settled_block_reaction_is_its_weight`.)
 #[test]
-fn resting_block_reaction_is_its_weight() {
+fn dropped_block_reaction_impulse_balances_its_momentum() {
     let mut m = block([0.0, 0.0], 6, 4);
     m.set_gravity([0.0, -10.0]).unwrap();
     let floor = m
         .add_rigid_body(RigidBody::fixed("floor", vec![[-1.0, 0.0], [2.0, 0.0]], 0.5).unwrap())
         .unwrap();
     let mass: f64 = m.masses().iter().sum();
-    let (mut impulse, mut normal) = (0.0, 0.0);
+    let mut impulse = 0.0;
     while m.time() < 2.0 {
         let s = m.step().unwrap();
         let r = m.rigid_body_reaction(floor).unwrap();
         impulse += r.force[1] * s.dt;
-        normal += r.normal * s.dt;
     }
     let p = momentum(&m);
     let t = m.time();
@@ -239,9 +242,28 @@ fn resting_block_reaction_is_its_weight() {
         (impulse - expected).abs() <= 1e-6 * mass * 10.0 * t,
         "impulse {impulse} != weight × t + momentum = {expected}"
     );
-    let ratio = normal / (mass * 10.0 * t);
+}
+
+/// The same block settled on the floor first (`Model::settle`): over the
+/// next second its mean normal reaction is its weight to 1 %.
+#[test]
+fn settled_block_reaction_is_its_weight() {
+    let mut m = block([0.0, 0.0], 6, 4);
+    m.set_gravity([0.0, -10.0]).unwrap();
+    let floor = m
+        .add_rigid_body(RigidBody::fixed("floor", vec![[-1.0, 0.0], [2.0, 0.0]], 0.5).unwrap())
+        .unwrap();
+    m.settle(3.0, None, 0.05).unwrap();
+    let mass: f64 = m.masses().iter().sum();
+    let mut normal = 0.0;
+    while m.time() < 1.0 {
+        let s = m.step().unwrap();
+        normal += m.rigid_body_reaction(floor).unwrap().normal * s.dt;
+    }
+    let ratio = normal / (mass * 10.0 * m.time());
+    eprintln!("settled block: mean normal reaction / weight = {ratio:.5}");
     assert!(
-        (ratio - 1.0).abs() < 0.05,
+        (ratio - 1.0).abs() < 0.01,
         "mean normal reaction / weight = {ratio}"
     );
 }

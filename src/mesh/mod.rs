@@ -3,6 +3,13 @@
 //! boundary nodes, nodal smoothing areas `Ã_j`, smoothed strain–displacement
 //! operators `B̃_j` and the smallest altitude that sets the time step.
 //!
+//! A rebuild that follows the previous mesh ([`Mesh::rebuild_from`], what
+//! the solver does at every step) repairs the previous Delaunay
+//! triangulation by edge flips when no triangle inverted (`repair.rs`),
+//! which gives the same kept triangles as spade's triangulation from
+//! scratch at a fraction of its cost; spade triangulates when the repair
+//! cannot.
+//!
 //! # Storage of `B̃_j`
 //! `B̃_j` couples node `j` to the nodes of its patch only (the nodes of the kept
 //! triangles around `j`, `j` included). It is stored CSR-like: for node `j` the
@@ -20,6 +27,7 @@
 //! function gradient). All buffers are kept between rebuilds and refilled.
 
 mod quality;
+mod repair;
 mod triangulation;
 
 pub use quality::MeshQuality;
@@ -79,6 +87,12 @@ pub struct Mesh {
     last_triangulation: std::time::Duration,
     flips: usize,
     tri_scratch: triangulation::Scratch,
+    /// The Delaunay triangulation of the nodes and a far frame, kept for
+    /// the next rebuild's repair (valid when `kinetic_valid`).
+    kinetic: repair::Kinetic,
+    kinetic_valid: bool,
+    /// Whether the last rebuild repaired the previous triangulation.
+    repaired: bool,
 }
 
 impl Mesh {
@@ -150,7 +164,46 @@ impl Mesh {
             }
             _ => None,
         };
-        self.flips = triangulation::delaunay(x, &mut self.delaunay, keep, &mut self.tri_scratch)?;
+        // Repair the previous triangulation by flips (nodes moved without
+        // inverting a triangle); else triangulate from scratch: with the
+        // frame (spade) when there is a previous mesh to follow, so that the
+        // next rebuild can repair, plainly (spade) for a first mesh or
+        // without hysteresis.
+        self.repaired = false;
+        self.kinetic_valid = false;
+        if let Some((prev, tol)) = previous {
+            if tol > 0.0 && prev.kinetic_valid && prev.kinetic.n == x.len() {
+                self.kinetic.clone_from(&prev.kinetic);
+                if let Some(f) = self.kinetic.repair(x, tol) {
+                    self.flips = f;
+                    self.repaired = true;
+                    self.kinetic_valid = true;
+                }
+            }
+        }
+        if !self.repaired {
+            if let Some((tol, had_edge)) = keep {
+                let reach = alpha * spacing;
+                let b = repair::bbox(x);
+                let size = (b[2] - b[0]).max(b[3] - b[1]);
+                let (frame, inner) =
+                    repair::Kinetic::frame_for(b, (0.25 * size).max(10.0 * reach), 3.0 * reach);
+                let k = &mut self.kinetic;
+                k.n = x.len();
+                k.frame = frame;
+                k.inner = inner;
+                if triangulation::delaunay_framed(x, &frame, &mut k.tris)? && k.link() {
+                    self.flips = k.keep_previous(x, tol, had_edge);
+                    self.kinetic_valid = true;
+                }
+            }
+        }
+        if self.kinetic_valid {
+            self.kinetic.node_triangles(&mut self.delaunay);
+        } else {
+            self.flips =
+                triangulation::delaunay(x, &mut self.delaunay, keep, &mut self.tri_scratch)?;
+        }
         self.last_triangulation = t0.elapsed();
         self.alpha_filter(x);
         if self.triangles.is_empty() {
@@ -396,9 +449,17 @@ impl Mesh {
     pub fn smoothing_areas(&self) -> &[f64] {
         &self.smoothing_area
     }
-    /// Diagonals kept from the previous mesh at the last rebuild.
+    /// At the last rebuild: the diagonals kept from the previous mesh by the
+    /// hysteresis (spade rebuild), or the edge flips of the repair (see
+    /// [`Mesh::repaired`]).
     pub fn kept_diagonals(&self) -> usize {
         self.flips
+    }
+    /// Whether the last rebuild repaired the previous Delaunay triangulation
+    /// by edge flips (nodes moved without inverting a triangle) instead of
+    /// triangulating from scratch.
+    pub fn repaired(&self) -> bool {
+        self.repaired
     }
     /// Smallest altitude over the kept triangles, m.
     pub fn h_min(&self) -> f64 {
@@ -419,6 +480,10 @@ impl Mesh {
         (&self.patch_nodes[r.clone()], &self.patch_grad[r])
     }
     /// All Delaunay triangles of the last rebuild, before the alpha filter.
+    /// After a rebuild that follows a previous mesh these are the triangles
+    /// among nodes of the Delaunay triangulation of the nodes and a far
+    /// frame: spade's triangles of the nodes but for hull triangles whose
+    /// circumcircle reaches the frame (none the alpha filter keeps).
     pub fn delaunay_triangles(&self) -> &[[u32; 3]] {
         &self.delaunay
     }

@@ -33,6 +33,8 @@ pub(crate) type KeepEdge<'a> = (f64, &'a dyn Fn(u32, u32) -> bool);
 ///
 /// spade merges coincident points: a node that coincides with another one is
 /// left out of every triangle (the solver treats it as isolated for this step).
+/// The zero-area triangles spade puts along a straight stretch of its hull
+/// (collinear nodes) are left out.
 ///
 /// With `keep_edge = Some((tolerance, had_edge))`, an interior edge whose two
 /// triangles are cocircular to within `tolerance` (radians: the sum of the two
@@ -40,6 +42,8 @@ pub(crate) type KeepEdge<'a> = (f64, &'a dyn Fn(u32, u32) -> bool);
 /// diagonal when the previous mesh had that diagonal and not this one. On a
 /// regular lattice this stops the arbitrary choice between the two equally
 /// Delaunay diagonals from changing at every step.
+///
+/// Returns the number of diagonals kept.
 pub(crate) fn delaunay(
     x: &[[f64; 2]],
     out: &mut Vec<[u32; 3]>,
@@ -65,8 +69,15 @@ pub(crate) fn delaunay(
     slot.resize(dt.num_all_faces(), u32::MAX);
     for f in dt.inner_faces() {
         let v = f.vertices();
+        let t = [v[0].data().id, v[1].data().id, v[2].data().id];
+        // spade fills a straight stretch of its hull with zero-area
+        // triangles of collinear nodes: they are no part of the mesh.
+        let p = |i: u32| x[i as usize];
+        if orient(p(t[0]), p(t[1]), p(t[2])) <= 0.0 {
+            continue;
+        }
         slot[f.fix().index()] = out.len() as u32;
-        out.push([v[0].data().id, v[1].data().id, v[2].data().id]);
+        out.push(t);
     }
     let Some((tol, had_edge)) = keep_edge else {
         return Ok(0);
@@ -81,10 +92,11 @@ pub(crate) fn delaunay(
         let (Some(f1), Some(f2)) = (f1.as_inner(), f2.as_inner()) else {
             continue;
         };
-        let (k1, k2) = (
-            slot[f1.fix().index()] as usize,
-            slot[f2.fix().index()] as usize,
-        );
+        let (k1, k2) = (slot[f1.fix().index()], slot[f2.fix().index()]);
+        if k1 == u32::MAX || k2 == u32::MAX {
+            continue;
+        }
+        let (k1, k2) = (k1 as usize, k2 as usize);
         if flipped[k1] || flipped[k2] {
             continue;
         }
@@ -119,6 +131,47 @@ pub(crate) fn delaunay(
     Ok(flips)
 }
 
+/// Delaunay triangles of the nodes `x` and the four `frame` points (indices
+/// `x.len()..x.len() + 4`), counter-clockwise, into `out`. Returns whether
+/// every point is a vertex and every triangle has a positive area (else
+/// `out` is no triangulation of all of them).
+pub(crate) fn delaunay_framed(
+    x: &[[f64; 2]],
+    frame: &[[f64; 2]; 4],
+    out: &mut Vec<[u32; 3]>,
+) -> Result<bool> {
+    let n = x.len();
+    let vertices: Vec<NodeVertex> = x
+        .iter()
+        .chain(frame.iter())
+        .enumerate()
+        .map(|(i, p)| NodeVertex {
+            p: Point2::new(flush(p[0]), flush(p[1])),
+            id: i as u32,
+        })
+        .collect();
+    let dt: DelaunayTriangulation<NodeVertex> = DelaunayTriangulation::bulk_load(vertices)
+        .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))?;
+    let p = |i: u32| {
+        let i = i as usize;
+        if i < n {
+            x[i]
+        } else {
+            frame[i - n]
+        }
+    };
+    out.clear();
+    out.reserve(dt.num_inner_faces());
+    let mut positive = true;
+    for f in dt.inner_faces() {
+        let v = f.vertices();
+        let t = [v[0].data().id, v[1].data().id, v[2].data().id];
+        positive &= orient(p(t[0]), p(t[1]), p(t[2])) > 0.0;
+        out.push(t);
+    }
+    Ok(positive && dt.num_vertices() == n + 4)
+}
+
 /// spade refuses coordinates of magnitude below about 1e-142 other than
 /// zero; a node that drifts by 1e-200 from 0 is put at 0 for the
 /// triangulation (the node itself keeps its position).
@@ -139,7 +192,7 @@ fn angle(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
         .atan2(u[0] * v[0] + u[1] * v[1])
 }
 
-fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+pub(crate) fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
 }
 
