@@ -50,18 +50,7 @@ pub(crate) fn delaunay(
     keep_edge: Option<KeepEdge<'_>>,
     scratch: &mut Scratch,
 ) -> Result<usize> {
-    // spade takes its vertices by value and builds its own structure: these
-    // two allocations per rebuild are spade's; every other buffer is reused.
-    let vertices: Vec<NodeVertex> = x
-        .iter()
-        .enumerate()
-        .map(|(i, p)| NodeVertex {
-            p: Point2::new(flush(p[0]), flush(p[1])),
-            id: i as u32,
-        })
-        .collect();
-    let dt: DelaunayTriangulation<NodeVertex> = DelaunayTriangulation::bulk_load(vertices)
-        .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))?;
+    let dt = bulk_load(x.iter())?;
     out.clear();
     out.reserve(dt.num_inner_faces());
     let slot = &mut scratch.slot;
@@ -141,17 +130,7 @@ pub(crate) fn delaunay_framed(
     out: &mut Vec<[u32; 3]>,
 ) -> Result<bool> {
     let n = x.len();
-    let vertices: Vec<NodeVertex> = x
-        .iter()
-        .chain(frame.iter())
-        .enumerate()
-        .map(|(i, p)| NodeVertex {
-            p: Point2::new(flush(p[0]), flush(p[1])),
-            id: i as u32,
-        })
-        .collect();
-    let dt: DelaunayTriangulation<NodeVertex> = DelaunayTriangulation::bulk_load(vertices)
-        .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))?;
+    let dt = bulk_load(x.iter().chain(frame.iter()))?;
     let p = |i: u32| {
         let i = i as usize;
         if i < n {
@@ -170,6 +149,24 @@ pub(crate) fn delaunay_framed(
         out.push(t);
     }
     Ok(positive && dt.num_vertices() == n + 4)
+}
+
+/// spade's Delaunay triangulation of `points`, each vertex remembering its
+/// index. spade takes its vertices by value and builds its own structure:
+/// these two allocations per triangulation are spade's; every other buffer
+/// is reused.
+fn bulk_load<'a>(
+    points: impl Iterator<Item = &'a [f64; 2]>,
+) -> Result<DelaunayTriangulation<NodeVertex>> {
+    let vertices: Vec<NodeVertex> = points
+        .enumerate()
+        .map(|(i, p)| NodeVertex {
+            p: Point2::new(flush(p[0]), flush(p[1])),
+            id: i as u32,
+        })
+        .collect();
+    DelaunayTriangulation::bulk_load(vertices)
+        .map_err(|e| Error::Mesh(format!("Delaunay triangulation failed: {e:?}")))
 }
 
 /// spade refuses coordinates of magnitude below about 1e-142 other than
