@@ -3,25 +3,12 @@
 //! in NSPFEM_OGS_LIB). Required in CI (NSPFEM_REQUIRE_OGS); skipped with a
 //! message elsewhere when the library is missing.
 
-use std::path::{Path, PathBuf};
+mod ogs_common;
+use ogs_common::ogs_lib;
+
+use std::path::Path;
 
 use nspfem::io::{run_scenario, RunOptions, Scenario};
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB").map(PathBuf::from);
-    match path {
-        Some(p) if p.is_file() => Some(p),
-        _ => {
-            assert!(
-                !required,
-                "NSPFEM_REQUIRE_OGS is set but NSPFEM_OGS_LIB does not name the ogs library"
-            );
-            eprintln!("skipped: NSPFEM_OGS_LIB does not name the ogs MFront library (run .ci/run)");
-            None
-        }
-    }
-}
 
 #[test]
 fn column_collapse_runs_with_an_mfront_behaviour() {

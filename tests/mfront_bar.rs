@@ -2,36 +2,16 @@
 //! StandardElasticityBrick and with the built-in `elastic` behaviour: the two
 //! runs must agree to 1e-10.
 
+mod ogs_common;
+use ogs_common::ogs_lib;
+
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nspfem::material::builtin::builtin;
 use nspfem::material::mfront::load_behaviour;
 use nspfem::material::{Behaviour, PropertyValue, WaveSpeedSource};
 use nspfem::Model;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 const L: f64 = 10.0;
 const H: f64 = 1.0;

@@ -3,33 +3,12 @@
 //! a rough base (bottom row fixed) slumping under gravity. It must finish,
 //! keep its mass, yield, and spread.
 
-use std::path::{Path, PathBuf};
+mod ogs_common;
+use ogs_common::ogs_lib;
 
 use nspfem::material::mfront::load_behaviour;
 use nspfem::material::{PropertyValue, WaveSpeedSource};
 use nspfem::Model;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 #[test]
 fn granular_column_slumps_with_mohr_coulomb() {

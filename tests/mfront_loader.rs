@@ -6,7 +6,10 @@
 //! `.cache/ogs/`. Without it the tests print `skipped: …`, unless
 //! `NSPFEM_REQUIRE_OGS` is set, in which case they fail.
 
-use std::path::{Path, PathBuf};
+mod ogs_common;
+use ogs_common::ogs_lib;
+
+use std::path::Path;
 use std::sync::Arc;
 
 use nspfem::material::builtin::builtin;
@@ -18,28 +21,6 @@ use nspfem::material::{
     Behaviour, MaterialGroup, Points, PropertyValue, Tangent, VariableKind, WaveSpeedSource,
 };
 use nspfem::Error;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 fn load(lib: &Path, name: &str) -> MFrontBehaviour {
     MFrontBehaviour::load(lib, name, "PlaneStrain").unwrap_or_else(|e| panic!("{e}"))

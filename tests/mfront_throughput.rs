@@ -5,7 +5,9 @@
 //!
 //! Run with `cargo test --release --test mfront_throughput -- --nocapture`.
 
-use std::path::{Path, PathBuf};
+mod ogs_common;
+use ogs_common::ogs_lib;
+
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -13,28 +15,6 @@ use nspfem::material::builtin::builtin;
 use nspfem::material::mfront::load_behaviour;
 use nspfem::material::{Behaviour, MaterialGroup, PropertyValue};
 use nspfem::Model;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 /// Name, behaviour, material properties, preload steps.
 type Case<'a> = (

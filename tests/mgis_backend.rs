@@ -13,6 +13,9 @@
 //! without the mgis feature`. Run with
 //! `cargo test --release --features mgis --test mgis_backend -- --nocapture`.
 
+#[cfg(feature = "mgis")]
+mod ogs_common;
+
 #[cfg(not(feature = "mgis"))]
 #[test]
 fn mgis_backend() {
@@ -32,27 +35,7 @@ mod with_mgis {
     };
     use nspfem::Model;
 
-    fn ogs_lib() -> Option<PathBuf> {
-        let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-        let path = std::env::var_os("NSPFEM_OGS_LIB")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-            });
-        if path.is_file() {
-            return Some(path);
-        }
-        assert!(
-            !required,
-            "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-            path.display()
-        );
-        println!(
-            "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-            path.display()
-        );
-        None
-    }
+    use crate::ogs_common::ogs_lib;
 
     fn both(lib: &Path, name: &str) -> (MFrontBehaviour, MgisBehaviour) {
         let a = MFrontBehaviour::load(lib, name, "PlaneStrain").unwrap_or_else(|e| panic!("{e}"));

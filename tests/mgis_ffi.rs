@@ -4,33 +4,14 @@
 //! a clear `NSPFEM_STATUS_INVALID_INPUT` without it; an unknown backend is
 //! refused, naming the valid ones.
 
+mod ogs_common;
+use ogs_common::ogs_lib;
+
 use std::ffi::CString;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::ptr::{null, null_mut};
 
 use nspfem::ffi::*;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 fn last_error() -> String {
     let mut need = 0usize;

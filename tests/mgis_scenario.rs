@@ -3,31 +3,12 @@
 //! build with the `mgis` feature and is refused, saying so, without it; an
 //! unknown backend and a backend on a built-in behaviour are refused.
 
-use std::path::{Path, PathBuf};
+mod ogs_common;
+use ogs_common::ogs_lib;
+
+use std::path::Path;
 
 use nspfem::io::Scenario;
-
-fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-        });
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
 
 fn vibration(lib: Option<&Path>, backend: Option<&str>) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/vibration.toml");

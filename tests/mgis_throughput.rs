@@ -15,6 +15,9 @@
 //! Built without the feature, it prints `skipped: built without the mgis
 //! feature`.
 
+#[cfg(feature = "mgis")]
+mod ogs_common;
+
 #[cfg(not(feature = "mgis"))]
 #[test]
 fn mgis_throughput() {
@@ -23,7 +26,6 @@ fn mgis_throughput() {
 
 #[cfg(feature = "mgis")]
 mod with_mgis {
-    use std::path::{Path, PathBuf};
     use std::sync::Arc;
     use std::time::Instant;
 
@@ -32,27 +34,7 @@ mod with_mgis {
         StateSizes, Tangent,
     };
 
-    fn ogs_lib() -> Option<PathBuf> {
-        let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-        let path = std::env::var_os("NSPFEM_OGS_LIB")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| {
-                Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/ogs/libOgsMFrontBehaviour.so")
-            });
-        if path.is_file() {
-            return Some(path);
-        }
-        assert!(
-            !required,
-            "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-            path.display()
-        );
-        println!(
-            "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-            path.display()
-        );
-        None
-    }
+    use crate::ogs_common::ogs_lib;
 
     fn props(list: &[(&str, f64)]) -> Vec<(String, PropertyValue)> {
         list.iter()
