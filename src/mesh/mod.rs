@@ -86,7 +86,6 @@ pub struct Mesh {
     h_min: f64,
     last_triangulation: std::time::Duration,
     flips: usize,
-    tri_scratch: triangulation::Scratch,
     /// The Delaunay triangulation of the nodes and a far frame, kept for
     /// the next rebuild's repair (valid when `kinetic_valid`).
     kinetic: repair::Kinetic,
@@ -173,7 +172,7 @@ impl Mesh {
         self.kinetic_valid = false;
         if let Some((prev, tol)) = previous {
             if tol > 0.0 && prev.kinetic_valid && prev.kinetic.n == x.len() {
-                self.kinetic.clone_from(&prev.kinetic);
+                self.kinetic.copy_from(&prev.kinetic);
                 if let Some(f) = self.kinetic.repair(x, tol) {
                     self.flips = f;
                     self.repaired = true;
@@ -201,8 +200,21 @@ impl Mesh {
         if self.kinetic_valid {
             self.kinetic.node_triangles(&mut self.delaunay);
         } else {
-            self.flips =
-                triangulation::delaunay(x, &mut self.delaunay, keep, &mut self.tri_scratch)?;
+            // A first mesh, no hysteresis, or a frame that failed (a node
+            // coincides with another): spade on the nodes alone, with the
+            // same hysteresis flips (not kept for a repair: the triangulation
+            // lacks the coincident nodes).
+            triangulation::delaunay(x, &mut self.delaunay)?;
+            self.flips = 0;
+            if let Some((tol, had_edge)) = keep {
+                let k = &mut self.kinetic;
+                k.n = x.len();
+                k.tris.clone_from(&self.delaunay);
+                if k.link() {
+                    self.flips = k.keep_previous(x, tol, had_edge);
+                    k.node_triangles(&mut self.delaunay);
+                }
+            }
         }
         self.last_triangulation = t0.elapsed();
         self.alpha_filter(x);

@@ -31,7 +31,7 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// Neighbours of counter-clockwise triangles: `nbr[t][k]` is the triangle
 /// across the edge of `t` opposite its vertex `k`, or [`NONE`] on the hull.
 /// Fails (`None`) when an edge is shared by more than two triangles.
-pub(crate) fn neighbours(
+fn neighbours(
     tris: &[[u32; 3]],
     nbr: &mut Vec<[u32; 3]>,
     edges: &mut Vec<(u64, u32)>,
@@ -128,6 +128,16 @@ impl Kinetic {
         }
     }
 
+    /// Makes this a copy of `other`'s triangulation, reusing the buffers
+    /// (the derived `clone_from` would allocate anew at every rebuild).
+    pub fn copy_from(&mut self, other: &Kinetic) {
+        self.tris.clone_from(&other.tris);
+        self.nbr.clone_from(&other.nbr);
+        self.n = other.n;
+        self.frame = other.frame;
+        self.inner = other.inner;
+    }
+
     /// Sets the neighbours of `tris` (false: not a triangulation).
     pub fn link(&mut self) -> bool {
         neighbours(&self.tris, &mut self.nbr, &mut self.edges).is_some()
@@ -147,12 +157,12 @@ impl Kinetic {
             .map(|i| (i, self.tris[u][i]))
     }
 
-    /// `sin(α + β)` times the four edge lengths, for the edge of `t`
-    /// opposite vertex `k`: `α` and `β` the angles opposite that edge in `t`
-    /// and in its neighbour. Negative: `α + β > π` (α, β in (0, π)).
-    /// Also returns the neighbour, its apex index and the four norms'
-    /// product.
-    fn margin(&self, x: &[[f64; 2]], t: usize, k: usize) -> Option<(f64, f64, usize, usize)> {
+    /// `sin(α + β)` and `cos(α + β)` times the four edge lengths, for the
+    /// edge of `t` opposite vertex `k`: `α` and `β` the angles opposite that
+    /// edge in `t` and in its neighbour. The sine is negative when
+    /// `α + β > π` (α, β in (0, π)). Also returns the four lengths'
+    /// product, the neighbour and its apex index.
+    fn margin(&self, x: &[[f64; 2]], t: usize, k: usize) -> Option<(f64, f64, f64, usize, usize)> {
         let u = self.nbr[t][k];
         if u == NONE {
             return None;
@@ -182,7 +192,9 @@ impl Kinetic {
             * (cb[0] * cb[0] + cb[1] * cb[1]).sqrt()
             * (da[0] * da[0] + da[1] * da[1]).sqrt()
             * (db[0] * db[0] + db[1] * db[1]).sqrt();
-        Some((sin_c * cos_d + cos_c * sin_d, norm, u, ku))
+        let sin_sum = sin_c * cos_d + cos_c * sin_d;
+        let cos_sum = cos_c * cos_d - sin_c * sin_d;
+        Some((sin_sum, cos_sum, norm, u, ku))
     }
 
     /// Flips the edge of `t` opposite vertex `k` (shared with `u`, whose
@@ -242,10 +254,12 @@ impl Kinetic {
         let mut flips = 0;
         for t in 0..self.tris.len() {
             for k in 0..3 {
-                let Some((s, norm, u, ku)) = self.margin(x, t, k) else {
+                let Some((s, c, norm, u, ku)) = self.margin(x, t, k) else {
                     continue;
                 };
-                if u < t || s.abs() >= sin_tol * norm {
+                // Within `tolerance` of cocircular: α + β near π (not near
+                // 0, where the sine is small too).
+                if u < t || s.abs() >= sin_tol * norm || c >= 0.0 {
                     continue;
                 }
                 let (a, b) = (self.tris[t][(k + 1) % 3], self.tris[t][(k + 2) % 3]);
@@ -295,7 +309,7 @@ impl Kinetic {
         let mut ok = true;
         while let Some((t, k)) = stack.pop() {
             let (t, k) = (t as usize, k as usize);
-            let Some((s, norm, u, ku)) = self.margin(x, t, k) else {
+            let Some((s, _, norm, u, ku)) = self.margin(x, t, k) else {
                 continue;
             };
             if s >= -sin_tol * norm || !self.flip(x, t, k, u, ku) {

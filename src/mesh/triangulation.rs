@@ -18,44 +18,16 @@ impl HasPosition for NodeVertex {
     }
 }
 
-/// Hysteresis of [`delaunay`]: the tolerance (radians) and whether the
-/// previous mesh had the edge between two nodes.
-/// Buffers of [`delaunay`] kept between rebuilds.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Scratch {
-    slot: Vec<u32>,
-    flipped: Vec<bool>,
-}
-
-pub(crate) type KeepEdge<'a> = (f64, &'a dyn Fn(u32, u32) -> bool);
-
 /// Delaunay triangles of `x` (counter-clockwise node indices) into `out`.
 ///
 /// spade merges coincident points: a node that coincides with another one is
 /// left out of every triangle (the solver treats it as isolated for this step).
 /// The zero-area triangles spade puts along a straight stretch of its hull
 /// (collinear nodes) are left out.
-///
-/// With `keep_edge = Some((tolerance, had_edge))`, an interior edge whose two
-/// triangles are cocircular to within `tolerance` (radians: the sum of the two
-/// angles opposite the edge is within `tolerance` of π) is flipped to the other
-/// diagonal when the previous mesh had that diagonal and not this one. On a
-/// regular lattice this stops the arbitrary choice between the two equally
-/// Delaunay diagonals from changing at every step.
-///
-/// Returns the number of diagonals kept.
-pub(crate) fn delaunay(
-    x: &[[f64; 2]],
-    out: &mut Vec<[u32; 3]>,
-    keep_edge: Option<KeepEdge<'_>>,
-    scratch: &mut Scratch,
-) -> Result<usize> {
+pub(crate) fn delaunay(x: &[[f64; 2]], out: &mut Vec<[u32; 3]>) -> Result<()> {
     let dt = bulk_load(x.iter())?;
     out.clear();
     out.reserve(dt.num_inner_faces());
-    let slot = &mut scratch.slot;
-    slot.clear();
-    slot.resize(dt.num_all_faces(), u32::MAX);
     for f in dt.inner_faces() {
         let v = f.vertices();
         let t = [v[0].data().id, v[1].data().id, v[2].data().id];
@@ -65,59 +37,9 @@ pub(crate) fn delaunay(
         if orient(p(t[0]), p(t[1]), p(t[2])) <= 0.0 {
             continue;
         }
-        slot[f.fix().index()] = out.len() as u32;
         out.push(t);
     }
-    let Some((tol, had_edge)) = keep_edge else {
-        return Ok(0);
-    };
-    let flipped = &mut scratch.flipped;
-    flipped.clear();
-    flipped.resize(out.len(), false);
-    let mut flips = 0;
-    for e in dt.undirected_edges() {
-        let d = e.as_directed();
-        let (f1, f2) = (d.face(), d.rev().face());
-        let (Some(f1), Some(f2)) = (f1.as_inner(), f2.as_inner()) else {
-            continue;
-        };
-        let (k1, k2) = (slot[f1.fix().index()], slot[f2.fix().index()]);
-        if k1 == u32::MAX || k2 == u32::MAX {
-            continue;
-        }
-        let (k1, k2) = (k1 as usize, k2 as usize);
-        if flipped[k1] || flipped[k2] {
-            continue;
-        }
-        let (a, b) = (d.from().data().id, d.to().data().id);
-        let (Some(c), Some(e2)) = (d.opposite_vertex(), d.rev().opposite_vertex()) else {
-            continue;
-        };
-        let (c, dd) = (c.data().id, e2.data().id);
-        // Most edges were already in the previous mesh: test that first.
-        if had_edge(a, b) || !had_edge(c, dd) {
-            continue;
-        }
-        let p = |i: u32| x[i as usize];
-        let margin = angle(p(c), p(a), p(b)) + angle(p(dd), p(a), p(b)) - std::f64::consts::PI;
-        if margin.abs() >= tol {
-            continue;
-        }
-        // Quad a → dd → b → c (counter-clockwise); diagonal c–dd.
-        let t1 = [a, dd, c];
-        let t2 = [dd, b, c];
-        if orient(p(t1[0]), p(t1[1]), p(t1[2])) <= 0.0
-            || orient(p(t2[0]), p(t2[1]), p(t2[2])) <= 0.0
-        {
-            continue;
-        }
-        out[k1] = t1;
-        out[k2] = t2;
-        flipped[k1] = true;
-        flipped[k2] = true;
-        flips += 1;
-    }
-    Ok(flips)
+    Ok(())
 }
 
 /// Delaunay triangles of the nodes `x` and the four `frame` points (indices
@@ -178,15 +100,6 @@ fn flush(v: f64) -> f64 {
     } else {
         v
     }
-}
-
-/// Angle at `o` between `o→a` and `o→b`, radians.
-fn angle(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let u = [a[0] - o[0], a[1] - o[1]];
-    let v = [b[0] - o[0], b[1] - o[1]];
-    (u[0] * v[1] - u[1] * v[0])
-        .abs()
-        .atan2(u[0] * v[0] + u[1] * v[1])
 }
 
 pub(crate) fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {

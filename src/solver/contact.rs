@@ -898,15 +898,10 @@ impl RigidBodies {
         self.frozen_at = t;
     }
 
-    /// Sets the accumulated contact impulses to zero.
+    /// Sets the accumulated contact impulses to zero (the pending ones are
+    /// recomputed from these by the next correction).
     pub(crate) fn reset_impulses(&mut self) {
-        for i in self
-            .impulses
-            .iter_mut()
-            .chain(self.next_impulses.iter_mut())
-        {
-            *i = [0.0; 2];
-        }
+        self.impulses.iter_mut().for_each(|i| *i = [0.0; 2]);
     }
 
     /// Makes the state of the last [`RigidBodies::correct`] current.

@@ -764,36 +764,33 @@ impl Model {
             )));
         }
         let saved = self.clone();
-        match self.settle_steps(duration, gravity, damping) {
-            Ok(n) => {
-                let t_start = saved.time;
-                self.rigid_bodies.freeze(None);
-                self.rigid_bodies.reset_impulses();
-                self.gravity = saved.gravity;
-                self.prescribed_v = saved.prescribed_v.clone();
-                for j in 0..self.x.len() {
-                    for d in 0..2 {
-                        self.v[j][d] = if self.prescribed[j][d] {
-                            self.prescribed_v[j][d]
-                        } else {
-                            0.0
-                        };
-                    }
-                }
-                self.u.iter_mut().for_each(|u| *u = [0.0; 2]);
-                self.x0.copy_from_slice(&self.x);
-                self.time = t_start;
-                self.steps = 0;
-                self.last_optimisation_step = 0;
-                self.prepared = false;
-                self.prepare()?;
-                Ok(n)
-            }
-            Err(e) => {
-                *self = saved;
-                Err(e)
-            }
+        let result = self
+            .settle_steps(duration, gravity, damping)
+            .and_then(|n| self.start_from_settled(&saved).map(|()| n));
+        if result.is_err() {
+            *self = saved;
         }
+        result
+    }
+
+    /// The settled state as the initial state (see [`Model::settle`]);
+    /// `before` is the model before settling.
+    fn start_from_settled(&mut self, before: &Model) -> Result<()> {
+        self.rigid_bodies.freeze(None);
+        self.rigid_bodies.reset_impulses();
+        self.gravity = before.gravity;
+        self.prescribed_v.clone_from(&before.prescribed_v);
+        for j in 0..self.x.len() {
+            // Prescribed components take their prescribed values.
+            self.set_velocity(j, [0.0; 2])?;
+        }
+        self.u.iter_mut().for_each(|u| *u = [0.0; 2]);
+        self.x0.copy_from_slice(&self.x);
+        self.time = before.time;
+        self.steps = 0;
+        self.last_optimisation_step = 0;
+        self.prepared = false;
+        self.prepare()
     }
 
     fn settle_steps(
@@ -809,11 +806,9 @@ impl Model {
         self.rigid_bodies.freeze(Some(t_start));
         self.prescribed_v.iter_mut().for_each(|v| *v = [0.0; 2]);
         for j in 0..self.x.len() {
-            for d in 0..2 {
-                if self.prescribed[j][d] {
-                    self.v[j][d] = 0.0;
-                }
-            }
+            // Prescribed components take their (now zero) prescribed values.
+            let v = self.v[j];
+            self.set_velocity(j, v)?;
         }
         let t_end = t_start + duration;
         let mut n = 0;
