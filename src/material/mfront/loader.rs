@@ -74,6 +74,10 @@ pub(crate) struct BehaviourDataView {
 #[cfg(target_pointer_width = "64")]
 const _: () = {
     assert!(std::mem::size_of::<BehaviourDataView>() == 168);
+    assert!(std::mem::offset_of!(BehaviourDataView, dt) == 8);
+    assert!(std::mem::offset_of!(BehaviourDataView, k) == 16);
+    assert!(std::mem::offset_of!(BehaviourDataView, rdt) == 24);
+    assert!(std::mem::offset_of!(BehaviourDataView, speed_of_sound) == 32);
     assert!(std::mem::offset_of!(BehaviourDataView, s0) == 40);
     assert!(std::mem::offset_of!(BehaviourDataView, s1) == 104);
     assert!(std::mem::size_of::<InitialStateView>() == 64);
@@ -85,6 +89,31 @@ const _: () = {
 /// one escape anyway, unwinding through this declaration is defined (the
 /// process aborts at the Rust frames) instead of undefined.
 pub(crate) type IntegrateFn = unsafe extern "C-unwind" fn(*mut BehaviourDataView) -> c_int;
+
+/// What integrates one point on a [`BehaviourDataView`]: the library's own
+/// function (this loader) or MGIS's `mgis_bv_integrate` (the MGIS backend).
+/// [`integrate_points`] and [`speed_of_sound`] build the views and check
+/// what comes back; this is only the call.
+pub(crate) trait Integrate {
+    /// Integrates the point of `data` and returns the behaviour's status
+    /// (1: success).
+    ///
+    /// # Safety
+    /// Every pointer of `data` must be valid for the sizes the behaviour's
+    /// description gives (`K` for at least the tangent size when a tangent
+    /// is requested, one value otherwise; a 512-byte message buffer), the
+    /// written arrays must not be aliased, and the behaviour must be the
+    /// one whose layout `data` follows.
+    unsafe fn integrate(&self, data: &mut BehaviourDataView) -> c_int;
+}
+
+impl Integrate for IntegrateFn {
+    unsafe fn integrate(&self, data: &mut BehaviourDataView) -> c_int {
+        // SAFETY: the caller's contract (see the trait) is the generic
+        // interface's; the function does not retain any pointer.
+        unsafe { self(data) }
+    }
+}
 type SetRealFn = unsafe extern "C-unwind" fn(*const c_char, f64) -> c_int;
 type SetIntFn = unsafe extern "C-unwind" fn(*const c_char, c_int) -> c_int;
 type SetUShortFn = unsafe extern "C-unwind" fn(*const c_char, u16) -> c_int;
@@ -488,7 +517,7 @@ pub(crate) fn message(buf: &[c_char; ERROR_MESSAGE_SIZE]) -> String {
 /// (`l.tangent <= MAX_TANGENT_SIZE`, checked at load). No allocation
 /// happens unless a point fails.
 pub(crate) fn integrate_points(
-    fun: IntegrateFn,
+    fun: &impl Integrate,
     behaviour: &str,
     l: &Layout,
     dt: f64,
@@ -588,7 +617,7 @@ pub(crate) fn integrate_points(
         // when K[0] = 0). The slices written (`stress1`, `isv1`, tangent)
         // are borrowed mutably by `p` for the whole loop, so nothing else
         // aliases them. The call does not retain any pointer.
-        let r = unsafe { fun(&mut data) };
+        let r = unsafe { fun.integrate(&mut data) };
         if r != 1 {
             return Err(call_failure(behaviour, r, &msg, rdt, p.first + i));
         }
@@ -615,7 +644,7 @@ pub(crate) fn integrate_points(
 /// material properties `mp`, density `density` and external state `esv`,
 /// for a zero increment from a zero state.
 pub(crate) fn speed_of_sound(
-    fun: IntegrateFn,
+    fun: &impl Integrate,
     l: &Layout,
     mp: &[f64],
     density: f64,
@@ -673,7 +702,7 @@ pub(crate) fn speed_of_sound(
     // SAFETY: every pointer refers to a live local array of the size the
     // behaviour's description gives (lengths checked above); K has
     // MAX_TANGENT_SIZE values; the call does not retain the pointers.
-    let r = unsafe { fun(&mut data) };
+    let r = unsafe { fun.integrate(&mut data) };
     if r != 1 {
         let m = message(&msg);
         return Err(if m.is_empty() {

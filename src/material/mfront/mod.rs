@@ -18,9 +18,7 @@ mod elf;
 mod loader;
 
 #[cfg(feature = "mgis")]
-pub(crate) use loader::{
-    call_failure, check_lengths, message, non_finite_stress, ERROR_MESSAGE_SIZE,
-};
+pub(crate) use loader::{integrate_points, speed_of_sound, BehaviourDataView, Integrate};
 pub mod metadata;
 
 use std::path::Path;
@@ -212,7 +210,7 @@ impl MFrontBehaviour {
         if let Some(o) = self.temperature {
             esv[o] = DEFAULT_TEMPERATURE;
         }
-        loader::speed_of_sound(self.fun, &self.layout, material_properties, density, &esv).map_err(
+        loader::speed_of_sound(&self.fun, &self.layout, material_properties, density, &esv).map_err(
             |e| Error::Library {
                 path: self.lib.path().to_path_buf(),
                 what: format!(
@@ -264,7 +262,14 @@ impl Behaviour for MFrontBehaviour {
     }
 
     fn integrate(&self, dt: f64, tangent: Tangent, points: Points<'_>) -> Result<(), PointFailure> {
-        loader::integrate_points(self.fun, &self.info.name, &self.layout, dt, tangent, points)
+        loader::integrate_points(
+            &self.fun,
+            &self.info.name,
+            &self.layout,
+            dt,
+            tangent,
+            points,
+        )
     }
 
     fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {

@@ -23,10 +23,12 @@
 //!   the material properties, internal and external state variables and
 //!   parameters MGIS reports are checked to be those of the native reader
 //!   (an error names any disagreement);
-//! - integration fills one `mgis_bv_BehaviourDataView` per point over the
-//!   caller's arrays (no copy, no allocation) and calls `mgis_bv_integrate`;
-//!   failures are reported with the native messages (a "success" with a
-//!   non-finite stress is a failure of the point, as natively);
+//! - integration and the speed of sound go through the native loader's own
+//!   per-point code (`integrate_points`, `speed_of_sound`: one data view per
+//!   point over the caller's arrays, no copy, no allocation, the same
+//!   checks and failure messages), which calls `mgis_bv_integrate` on the
+//!   view (the same C struct as MGIS's, asserted below) instead of the
+//!   library's function;
 //! - parameters are set through `mgis_bv_behaviour_set_parameter` (and the
 //!   integer and unsigned-short variants).
 //!
@@ -41,8 +43,8 @@ use std::sync::Arc;
 
 use super::group::DEFAULT_TEMPERATURE;
 use super::mfront::{
-    call_failure, check_lengths, checked_parameter, message, non_finite_stress, Layout,
-    MFrontBehaviour, Metadata, OutOfBoundsPolicy, ERROR_MESSAGE_SIZE,
+    checked_parameter, integrate_points, speed_of_sound, BehaviourDataView, Integrate, Layout,
+    MFrontBehaviour, Metadata, OutOfBoundsPolicy,
 };
 use super::tensor::Isotropic;
 use super::{
@@ -50,12 +52,6 @@ use super::{
     WaveSpeedSource,
 };
 use crate::error::{Error, Result};
-
-/// Largest tangent-operator array (all blocks) accepted; size of the scratch
-/// buffer for `K`.
-const MAX_TANGENT_SIZE: usize = 256;
-/// Time-step increase factor passed in `rdt` (MGIS's default).
-const RDT_IN: f64 = 10.0;
 
 /// A behaviour loaded by MGIS. `Send + Sync`: after loading, MGIS's
 /// behaviour description is only read, and `mgis_bv_integrate` keeps all
@@ -600,77 +596,7 @@ impl MgisBehaviour {
     }
 
     fn sound(&self, mp: &[f64], density: f64, esv: &[f64]) -> std::result::Result<f64, String> {
-        let l = &self.layout;
-        if mp.len() != l.mp || esv.len() != l.esv {
-            return Err(format!(
-                "internal error: {} material properties and {} external state variables given, the behaviour has {} and {}",
-                mp.len(),
-                esv.len(),
-                l.mp,
-                l.esv
-            ));
-        }
-        let zeros = vec![0.0f64; l.gradients];
-        let mut stress = vec![0.0f64; l.gradients];
-        let isv0 = vec![0.0f64; l.isv];
-        let mut isv1 = vec![0.0f64; l.isv];
-        let mut k = [0.0f64; MAX_TANGENT_SIZE];
-        // 100 + 0: no tangent operator, but the speed of sound.
-        k[0] = 100.0;
-        let mut msg = [0 as c_char; ERROR_MESSAGE_SIZE];
-        let energy0 = [0.0f64; 2];
-        let mut energy1 = [0.0f64; 2];
-        let mut rdt = RDT_IN;
-        let mut c = f64::NAN;
-        let rho = [density];
-        let mut data = sys::mgis_bv_BehaviourDataView {
-            error_message: msg.as_mut_ptr(),
-            dt: 1.0,
-            K: k.as_mut_ptr(),
-            rdt: &mut rdt,
-            speed_of_sound: &mut c,
-            s0: sys::mgis_bv_InitialStateView {
-                gradients: zeros.as_ptr(),
-                thermodynamic_forces: zeros.as_ptr(),
-                mass_density: rho.as_ptr(),
-                material_properties: mp.as_ptr(),
-                internal_state_variables: isv0.as_ptr(),
-                stored_energy: energy0.as_ptr(),
-                dissipated_energy: energy0[1..].as_ptr(),
-                external_state_variables: esv.as_ptr(),
-            },
-            s1: sys::mgis_bv_StateView {
-                gradients: zeros.as_ptr(),
-                thermodynamic_forces: stress.as_mut_ptr(),
-                mass_density: rho.as_ptr(),
-                material_properties: mp.as_ptr(),
-                internal_state_variables: isv1.as_mut_ptr(),
-                stored_energy: energy1.as_mut_ptr(),
-                dissipated_energy: energy1[1..].as_mut_ptr(),
-                external_state_variables: esv.as_ptr(),
-            },
-        };
-        let mut r: c_int = -1;
-        // SAFETY: every pointer refers to a live local array of the size the
-        // behaviour's description gives (lengths checked above, sizes agreed
-        // by MGIS at load); K has MAX_TANGENT_SIZE values; MGIS does not
-        // retain the pointers.
-        let _ = unsafe { sys::mgis_bv_integrate(&mut r, &mut data, self.ptr.as_ptr()) };
-        if r != 1 {
-            let m = message(&msg);
-            return Err(if m.is_empty() {
-                format!("the behaviour returned {r}")
-            } else {
-                m
-            });
-        }
-        if c.is_finite() && c > 0.0 {
-            Ok(c)
-        } else {
-            Err(format!(
-                "the behaviour reported {c} m/s (it probably defines no @SpeedOfSound)"
-            ))
-        }
+        speed_of_sound(self, &self.layout, mp, density, esv)
     }
 
     /// Sets the out-of-bounds policy (global to the library, like
@@ -690,6 +616,37 @@ impl MgisBehaviour {
     }
 }
 
+// MGIS's data view and the native loader's are the same C struct (the
+// generic interface's), which the native loader asserts field by field
+// against the same measured layout.
+#[cfg(target_pointer_width = "64")]
+const _: () = {
+    use std::mem::{offset_of, size_of};
+    type V = sys::mgis_bv_BehaviourDataView;
+    assert!(size_of::<V>() == 168 && size_of::<V>() == size_of::<BehaviourDataView>());
+    assert!(offset_of!(V, dt) == 8 && offset_of!(V, K) == 16 && offset_of!(V, rdt) == 24);
+    assert!(offset_of!(V, speed_of_sound) == 32 && offset_of!(V, s0) == 40);
+    assert!(offset_of!(V, s1) == 104);
+    assert!(size_of::<sys::mgis_bv_InitialStateView>() == 64);
+    assert!(size_of::<sys::mgis_bv_StateView>() == 64);
+};
+
+impl Integrate for MgisBehaviour {
+    unsafe fn integrate(&self, data: &mut BehaviourDataView) -> c_int {
+        let mut r: c_int = -1;
+        let b = self.ptr.as_ptr() as *const sys::mgis_bv_Behaviour;
+        let view = (data as *mut BehaviourDataView).cast::<sys::mgis_bv_BehaviourDataView>();
+        // SAFETY: `view` is `data` seen as MGIS's identical struct (layout
+        // asserted above); the caller guarantees its pointers (see the
+        // trait), sized by the description MGIS and the native reader
+        // agreed on at load. MGIS copies its options (none for small-strain
+        // behaviours) after K[0], and neither MGIS nor the behaviour retains
+        // a pointer. The status only repeats `r`.
+        let _ = unsafe { sys::mgis_bv_integrate(&mut r, view, b) };
+        r
+    }
+}
+
 impl Behaviour for MgisBehaviour {
     fn info(&self) -> &BehaviourInfo {
         &self.info
@@ -699,126 +656,9 @@ impl Behaviour for MgisBehaviour {
         &self,
         dt: f64,
         tangent: Tangent,
-        mut p: Points<'_>,
+        p: Points<'_>,
     ) -> std::result::Result<(), PointFailure> {
-        let l = &self.layout;
-        let behaviour = self.info.name.as_str();
-        let want_k = tangent != Tangent::None && p.tangent.is_some();
-        check_lengths(l, &p, want_k)?;
-        if l.tangent > MAX_TANGENT_SIZE {
-            return Err(PointFailure {
-                point: p.first,
-                message: format!("tangent operator of {} values is too large", l.tangent),
-                rdt: 1.0,
-            });
-        }
-        let k_request = match tangent {
-            Tangent::None => 0.0,
-            Tangent::Elastic => 1.0,
-            Tangent::Consistent => 4.0,
-        };
-        let g = l.gradients;
-        let gg = g * g;
-        // The first block is dStress/dStrain; write straight into the
-        // caller's array when it is the only one.
-        let direct = want_k && l.tangent == gg;
-        let mut k_scratch = [0.0f64; MAX_TANGENT_SIZE];
-        let mut msg = [0 as c_char; ERROR_MESSAGE_SIZE];
-        let energy0 = [0.0f64; 2];
-        let mut energy1 = [0.0f64; 2];
-        let mut speed_of_sound = 0.0f64;
-        let tangent_ptr: *mut f64 = match (want_k, p.tangent.as_deref_mut()) {
-            (true, Some(t)) => t.as_mut_ptr(),
-            _ => std::ptr::null_mut(),
-        };
-        let (e0, e1, s0, s1) = (
-            p.gradients0.as_ptr(),
-            p.gradients1.as_ptr(),
-            p.stress0.as_ptr(),
-            p.stress1.as_mut_ptr(),
-        );
-        let (z0, z1) = (p.isv0.as_ptr(), p.isv1.as_mut_ptr());
-        let mp = p.material_properties.as_ptr();
-        let (t0, t1) = (p.esv0.as_ptr(), p.esv1.as_ptr());
-        let rho = p.density.as_ptr();
-        let b = self.ptr.as_ptr() as *const sys::mgis_bv_Behaviour;
-        for i in 0..p.n {
-            let k: *mut f64 = if direct {
-                // SAFETY: `tangent_ptr` starts a slice of at least `n·g²`
-                // values (checked above), so point `i`'s block is inside.
-                unsafe { tangent_ptr.add(i * gg) }
-            } else {
-                k_scratch.as_mut_ptr()
-            };
-            // SAFETY: `k` points to at least one valid f64 (see above).
-            unsafe { k.write(k_request) };
-            msg[0] = 0;
-            let mut rdt = RDT_IN;
-            // SAFETY (pointer arithmetic): every array was checked above to
-            // hold at least `n` points of its per-point size, so
-            // `base + i·size` stays inside its slice for `i < n`.
-            let mut data = unsafe {
-                sys::mgis_bv_BehaviourDataView {
-                    error_message: msg.as_mut_ptr(),
-                    dt,
-                    K: k,
-                    rdt: &mut rdt,
-                    speed_of_sound: &mut speed_of_sound,
-                    s0: sys::mgis_bv_InitialStateView {
-                        gradients: e0.add(i * g),
-                        thermodynamic_forces: s0.add(i * g),
-                        mass_density: rho.add(i),
-                        material_properties: mp.add(i * l.mp),
-                        internal_state_variables: z0.add(i * l.isv),
-                        stored_energy: energy0.as_ptr(),
-                        dissipated_energy: energy0.as_ptr().add(1),
-                        external_state_variables: t0.add(i * l.esv),
-                    },
-                    s1: sys::mgis_bv_StateView {
-                        gradients: e1.add(i * g),
-                        thermodynamic_forces: s1.add(i * g),
-                        mass_density: rho.add(i),
-                        material_properties: mp.add(i * l.mp),
-                        internal_state_variables: z1.add(i * l.isv),
-                        stored_energy: energy1.as_mut_ptr(),
-                        dissipated_energy: energy1.as_mut_ptr().add(1),
-                        external_state_variables: t1.add(i * l.esv),
-                    },
-                }
-            };
-            let mut r: c_int = -1;
-            // SAFETY: `data` holds valid pointers to arrays of the sizes the
-            // behaviour's description gives (agreed by MGIS and the native
-            // reader at load, lengths checked above), to a 512-byte message
-            // buffer, to `rdt`, to a speed-of-sound slot and to a K array of
-            // at least `l.tangent` values when a tangent is requested (one
-            // value otherwise, all a behaviour reads when K[0] = 0; MGIS
-            // copies its options, none for small-strain behaviours, after
-            // K[0]). The written slices are borrowed mutably by `p`, so
-            // nothing aliases them. Neither MGIS nor the behaviour retains a
-            // pointer. The status only repeats `r`.
-            let _ = unsafe { sys::mgis_bv_integrate(&mut r, &mut data, b) };
-            if r != 1 {
-                return Err(call_failure(behaviour, r, &msg, rdt, p.first + i));
-            }
-            // A behaviour that reports success with a non-finite stress would
-            // poison the model: a failure of this point (as natively).
-            // SAFETY: point `i`'s stress is inside `stress1` (checked above)
-            // and the behaviour has returned, so nothing else writes it now.
-            let sig = unsafe { std::slice::from_raw_parts(s1.add(i * g), g) };
-            if let Some(f) = non_finite_stress(behaviour, sig, p.first + i) {
-                return Err(f);
-            }
-            if want_k && !direct {
-                // SAFETY: `tangent_ptr` holds at least `n·g²` values; the
-                // scratch buffer holds `MAX_TANGENT_SIZE ≥ g²` values; they
-                // don't overlap.
-                unsafe {
-                    std::ptr::copy_nonoverlapping(k_scratch.as_ptr(), tangent_ptr.add(i * gg), gg)
-                };
-            }
-        }
-        Ok(())
+        integrate_points(self, &self.info.name, &self.layout, dt, tangent, p)
     }
 
     fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
