@@ -18,7 +18,7 @@ mod elf;
 mod loader;
 
 #[cfg(feature = "mgis")]
-pub(crate) use loader::{integrate_points, speed_of_sound, BehaviourDataView, Integrate};
+pub(crate) use loader::{integrate_points, BehaviourDataView};
 pub mod metadata;
 
 use std::path::Path;
@@ -29,6 +29,7 @@ pub use metadata::{
     SUPPORTED_API_VERSION,
 };
 
+pub(crate) use loader::Integrate;
 pub(crate) use loader::Layout;
 use loader::{IntegrateFn, Lib, Setters};
 
@@ -206,19 +207,49 @@ impl MFrontBehaviour {
     /// material properties and density, from a zero state with a zero
     /// increment (Temperature 293.15 K, other external variables 0).
     pub fn speed_of_sound(&self, material_properties: &[f64], density: f64) -> Result<f64> {
+        self.speed_of_sound_with(&self.fun, material_properties, density)
+    }
+
+    /// [`MFrontBehaviour::speed_of_sound`] with the call `fun` (this
+    /// library's function, or the MGIS backend's call on the same
+    /// behaviour).
+    pub(crate) fn speed_of_sound_with(
+        &self,
+        fun: &impl Integrate,
+        material_properties: &[f64],
+        density: f64,
+    ) -> Result<f64> {
         let mut esv = vec![0.0; self.layout.esv];
         if let Some(o) = self.temperature {
             esv[o] = DEFAULT_TEMPERATURE;
         }
-        loader::speed_of_sound(&self.fun, &self.layout, material_properties, density, &esv).map_err(
-            |e| Error::Library {
+        loader::speed_of_sound(fun, &self.layout, material_properties, density, &esv).map_err(|e| {
+            Error::Library {
                 path: self.lib.path().to_path_buf(),
                 what: format!(
                     "behaviour `{}`: speed of sound not available: {e}",
                     self.info.name
                 ),
-            },
-        )
+            }
+        })
+    }
+
+    /// [`Behaviour::wave_speed`] with the call `fun` (see
+    /// [`MFrontBehaviour::speed_of_sound_with`]): from the elastic
+    /// properties when the behaviour has them, else the speed of sound.
+    pub(crate) fn wave_speed_with(
+        &self,
+        fun: &impl Integrate,
+        mp: &[f64],
+        density: f64,
+    ) -> Option<(f64, WaveSpeedSource)> {
+        if let Some((e, nu)) = self.elastic {
+            let (e, nu) = (*mp.get(e)?, *mp.get(nu)?);
+            let c = (Isotropic::new(e, nu).p_wave_modulus() / density).sqrt();
+            return Some((c, WaveSpeedSource::ElasticProperties));
+        }
+        let c = self.speed_of_sound_with(fun, mp, density).ok()?;
+        Some((c, WaveSpeedSource::SpeedOfSound))
     }
 
     /// Sets the out-of-bounds policy (global to the library, like
@@ -273,13 +304,7 @@ impl Behaviour for MFrontBehaviour {
     }
 
     fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
-        if let Some((e, nu)) = self.elastic {
-            let (e, nu) = (*mp.get(e)?, *mp.get(nu)?);
-            let c = (Isotropic::new(e, nu).p_wave_modulus() / density).sqrt();
-            return Some((c, WaveSpeedSource::ElasticProperties));
-        }
-        let c = self.speed_of_sound(mp, density).ok()?;
-        Some((c, WaveSpeedSource::SpeedOfSound))
+        self.wave_speed_with(&self.fun, mp, density)
     }
 
     fn elastic_strain_from_stress(&self, mp: &[f64], stress: &[f64; 4]) -> Option<[f64; 4]> {

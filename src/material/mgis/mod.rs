@@ -41,12 +41,10 @@ use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
 use std::sync::Arc;
 
-use super::group::DEFAULT_TEMPERATURE;
 use super::mfront::{
-    checked_parameter, integrate_points, speed_of_sound, BehaviourDataView, Integrate, Layout,
-    MFrontBehaviour, Metadata, OutOfBoundsPolicy,
+    checked_parameter, integrate_points, BehaviourDataView, Integrate, Layout, MFrontBehaviour,
+    Metadata, OutOfBoundsPolicy,
 };
-use super::tensor::Isotropic;
 use super::{
     Behaviour, BehaviourInfo, Parameter, PointFailure, Points, Tangent, Variable, VariableKind,
     WaveSpeedSource,
@@ -65,10 +63,6 @@ pub struct MgisBehaviour {
     info: BehaviourInfo,
     layout: Layout,
     path: PathBuf,
-    /// Offsets of YoungModulus and PoissonRatio in the material properties.
-    elastic: Option<(usize, usize)>,
-    /// Offset of `Temperature` in the external state variables.
-    temperature: Option<usize>,
 }
 
 // SAFETY: the `mgis_bv_Behaviour` is created by `mgis_bv_load_behaviour`,
@@ -321,21 +315,8 @@ impl MgisBehaviour {
                 tangent: 0,
             },
             path: path.to_path_buf(),
-            elastic: None,
-            temperature: None,
         };
         let (info, layout) = b.read_and_check(&c_hyp).map_err(lib_error)?;
-        let scalar_offset = |vars: &[Variable], n: &str| {
-            super::offset_of(vars, n).and_then(|(o, s)| (s == 1).then_some(o))
-        };
-        b.elastic = match (
-            scalar_offset(&info.material_properties, "YoungModulus"),
-            scalar_offset(&info.material_properties, "PoissonRatio"),
-        ) {
-            (Some(e), Some(nu)) => Some((e, nu)),
-            _ => None,
-        };
-        b.temperature = scalar_offset(&info.external_state_variables, "Temperature");
         b.info = info;
         b.layout = layout;
         Ok(b)
@@ -581,22 +562,8 @@ impl MgisBehaviour {
     /// with a zero increment (Temperature 293.15 K, other external
     /// variables 0). Same errors as the native loader's.
     pub fn speed_of_sound(&self, material_properties: &[f64], density: f64) -> Result<f64> {
-        let mut esv = vec![0.0; self.layout.esv];
-        if let Some(o) = self.temperature {
-            esv[o] = DEFAULT_TEMPERATURE;
-        }
-        self.sound(material_properties, density, &esv)
-            .map_err(|e| Error::Library {
-                path: self.path.clone(),
-                what: format!(
-                    "behaviour `{}`: speed of sound not available: {e}",
-                    self.info.name
-                ),
-            })
-    }
-
-    fn sound(&self, mp: &[f64], density: f64, esv: &[f64]) -> std::result::Result<f64, String> {
-        speed_of_sound(self, &self.layout, mp, density, esv)
+        self.native
+            .speed_of_sound_with(self, material_properties, density)
     }
 
     /// Sets the out-of-bounds policy (global to the library, like
@@ -662,13 +629,9 @@ impl Behaviour for MgisBehaviour {
     }
 
     fn wave_speed(&self, mp: &[f64], density: f64) -> Option<(f64, WaveSpeedSource)> {
-        if let Some((e, nu)) = self.elastic {
-            let (e, nu) = (*mp.get(e)?, *mp.get(nu)?);
-            let c = (Isotropic::new(e, nu).p_wave_modulus() / density).sqrt();
-            return Some((c, WaveSpeedSource::ElasticProperties));
-        }
-        let c = self.speed_of_sound(mp, density).ok()?;
-        Some((c, WaveSpeedSource::SpeedOfSound))
+        // The native rule (elastic properties, else the speed of sound),
+        // with the speed of sound through MGIS.
+        self.native.wave_speed_with(self, mp, density)
     }
 
     fn elastic_strain_from_stress(&self, mp: &[f64], stress: &[f64; 4]) -> Option<[f64; 4]> {
