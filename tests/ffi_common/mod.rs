@@ -169,28 +169,12 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The ogs MFront library (`NSPFEM_OGS_LIB` or `.cache/ogs/`), or `None`
-/// (printing `skipped: …`) when it is absent and `NSPFEM_REQUIRE_OGS` is not
-/// set; with `NSPFEM_REQUIRE_OGS` a missing library fails the test.
-pub fn ogs_lib() -> Option<PathBuf> {
-    let required = std::env::var("NSPFEM_REQUIRE_OGS").is_ok_and(|v| !v.is_empty() && v != "0");
-    let path = std::env::var_os("NSPFEM_OGS_LIB")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join(".cache/ogs/libOgsMFrontBehaviour.so"));
-    if path.is_file() {
-        return Some(path);
-    }
-    assert!(
-        !required,
-        "NSPFEM_REQUIRE_OGS is set but the ogs MFront library is missing at {}",
-        path.display()
-    );
-    println!(
-        "skipped: the ogs MFront library is not at {} (set NSPFEM_OGS_LIB or run .ci/run)",
-        path.display()
-    );
-    None
-}
+/// The ogs MFront library locator shared by every test that needs it.
+#[path = "../ogs_common/mod.rs"]
+mod ogs_common;
+// Not every test that shares this module needs it.
+#[allow(unused_imports)]
+pub use ogs_common::ogs_lib;
 
 /// Properties of the bar for the elastic behaviours.
 pub const BAR_PROPS: [(&str, f64); 2] = [("YoungModulus", 100.0), ("PoissonRatio", 0.0)];
