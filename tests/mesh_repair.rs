@@ -11,16 +11,8 @@ use std::collections::BTreeSet;
 
 use nspfem::mesh::Mesh;
 
-/// Small deterministic generator (xorshift), uniform in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod rng_common;
+use rng_common::SplitMix64 as Rng;
 
 fn set(tris: &[[u32; 3]]) -> BTreeSet<[u32; 3]> {
     tris.iter()
@@ -94,7 +86,7 @@ fn repaired_mesh_is_spades_delaunay_triangulation() {
     let n = 3000;
     let h = 1.0 / (n as f64).sqrt();
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    let x: Vec<[f64; 2]> = (0..n).map(|_| [rng.next(), rng.next()]).collect();
+    let x: Vec<[f64; 2]> = (0..n).map(|_| [rng.uniform(), rng.uniform()]).collect();
 
     // Slow shear and rotation with a random jitter of 2 % of h per step. A
     // random cloud has pairs of nodes far closer than h, which swap places
@@ -103,8 +95,8 @@ fn repaired_mesh_is_spades_delaunay_triangulation() {
     let shear = move |x: &mut [[f64; 2]], r: &mut Rng, jitter: f64| {
         for p in x.iter_mut() {
             let (px, py) = (p[0], p[1]);
-            p[0] = px + 0.002 * py + jitter * (r.next() - 0.5);
-            p[1] = py + 0.002 * px + jitter * (r.next() - 0.5);
+            p[0] = px + 0.002 * py + jitter * (r.uniform() - 0.5);
+            p[1] = py + 0.002 * px + jitter * (r.uniform() - 0.5);
         }
     };
     follow("random cloud, shear + jitter", x.clone(), h, 40, |_, x| {
@@ -121,8 +113,8 @@ fn repaired_mesh_is_spades_delaunay_triangulation() {
             let x0 = (i as f64 + 0.5 * (j % 2) as f64) * hl;
             let y0 = j as f64 * hl * 0.75f64.sqrt();
             lat.push([
-                x0 + 0.3 * hl * (r.next() - 0.5),
-                y0 + 0.3 * hl * (r.next() - 0.5),
+                x0 + 0.3 * hl * (r.uniform() - 0.5),
+                y0 + 0.3 * hl * (r.uniform() - 0.5),
             ]);
         }
     }
@@ -137,8 +129,8 @@ fn repaired_mesh_is_spades_delaunay_triangulation() {
     let mut r = Rng(777);
     let repaired = follow("large jitter", x.clone(), h, 10, |_, x| {
         for p in x.iter_mut() {
-            p[0] += 0.6 * h * (r.next() - 0.5);
-            p[1] += 0.6 * h * (r.next() - 0.5);
+            p[0] += 0.6 * h * (r.uniform() - 0.5);
+            p[1] += 0.6 * h * (r.uniform() - 0.5);
         }
     });
     assert!(repaired < 10, "large jitter never fell back to spade");
@@ -155,8 +147,8 @@ fn repaired_mesh_is_spades_delaunay_triangulation() {
         for p in x.iter_mut() {
             let edge = p[0].min(p[1]).min(1.0 - p[0]).min(1.0 - p[1]) < 2.0 * h;
             let j = if edge { 0.05 } else { 0.01 };
-            p[0] = 0.5 + f * (p[0] - 0.5) + j * h * (r.next() - 0.5);
-            p[1] = 0.5 + f * (p[1] - 0.5) + j * h * (r.next() - 0.5);
+            p[0] = 0.5 + f * (p[0] - 0.5) + j * h * (r.uniform() - 0.5);
+            p[1] = 0.5 + f * (p[1] - 0.5) + j * h * (r.uniform() - 0.5);
         }
     });
 }
@@ -180,8 +172,8 @@ fn repair_keeps_lattice_diagonals_within_the_hysteresis() {
     let mut next = Mesh::default();
     for step in 0..20 {
         for p in x.iter_mut() {
-            p[0] += 1e-4 * h * (rng.next() - 0.5);
-            p[1] += 1e-4 * h * (rng.next() - 0.5);
+            p[0] += 1e-4 * h * (rng.uniform() - 0.5);
+            p[1] += 1e-4 * h * (rng.uniform() - 0.5);
         }
         next.rebuild_from(&x, h, 1.5, Some((&prev, tol))).unwrap();
         // The first rebuild after Mesh::build triangulates with the frame.

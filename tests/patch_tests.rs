@@ -14,23 +14,8 @@ use nspfem::mesh::Mesh;
 // ---------------------------------------------------------------------------
 // Deterministic random numbers (splitmix64) and node clouds.
 
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-}
+mod rng_common;
+use rng_common::SplitMix64;
 
 /// Adds random points inside `inside` (box `bbox`) at distance ≥ `d` from
 /// each other and from the points already in `pts`: dart throwing, then a
