@@ -4,7 +4,6 @@
 //! the wave-speed source, parameters, and the solver's retry with the
 //! behaviour's `rdt`. Skipped (with a message) where no C compiler exists.
 
-use std::path::PathBuf;
 use std::process::Command;
 use std::sync::Arc;
 
@@ -13,131 +12,7 @@ use nspfem::material::{Behaviour, Points, PropertyValue, Tangent, WaveSpeedSourc
 use nspfem::solver::SolverOptions;
 use nspfem::{Error, Model};
 
-/// A strain-based behaviour "Fake": σ1 = σ0 + k·Δε (k = material property
-/// `Stiffness`), ISV `Count` incremented per call, speed of sound 123 m/s,
-/// failing (−1, message, rdt = 0.25) when a strain increment exceeds the
-/// real parameter `limit`; the unsigned-short parameter `mode` = 1 makes
-/// every call fail, `mode` = 2 returns success with a NaN stress. "Fake2"
-/// declares API version 2.
-const SOURCE: &str = r#"
-#include <string.h>
-#include <math.h>
-typedef struct { const double* g; double* f; const double* rho; const double* mp;
-                 double* isv; double* se; double* de; const double* esv; } State;
-typedef struct { const double* g; const double* f; const double* rho; const double* mp;
-                 const double* isv; const double* se; const double* de; const double* esv; } InitialState;
-typedef struct { char* msg; double dt; double* K; double* rdt; double* c;
-                 InitialState s0; State s1; } Data;
-
-const char* Fake_mfront_ept = "Fake";
-const char* Fake_tfel_version = "test-1.0";
-const char* Fake_mfront_interface = "Generic";
-const char* Fake_author = "nspfem tests";
-unsigned short Fake_mfront_mkt = 1;
-unsigned short Fake_api_version = 1;
-unsigned short Fake_BehaviourType = 1;
-unsigned short Fake_BehaviourKinematic = 1;
-unsigned short Fake_SymmetryType = 0;
-unsigned short Fake_ElasticSymmetryType = 0;
-unsigned short Fake_nModellingHypotheses = 2;
-const char* Fake_ModellingHypotheses[2] = {"PlaneStrain", "Tridimensional"};
-unsigned short Fake_nGradients = 1;
-const char* Fake_Gradients[1] = {"Strain"};
-int Fake_GradientsTypes[1] = {1};
-unsigned short Fake_nThermodynamicForces = 1;
-const char* Fake_ThermodynamicForces[1] = {"Stress"};
-int Fake_ThermodynamicForcesTypes[1] = {1};
-unsigned short Fake_nTangentOperatorBlocks = 2;
-const char* Fake_TangentOperatorBlocks[2] = {"Stress", "Strain"};
-unsigned short Fake_nMaterialProperties = 1;
-const char* Fake_MaterialProperties[1] = {"Stiffness"};
-unsigned short Fake_nInternalStateVariables = 1;
-const char* Fake_InternalStateVariables[1] = {"Count"};
-int Fake_InternalStateVariablesTypes[1] = {0};
-unsigned short Fake_nExternalStateVariables = 0;
-const char* const* Fake_ExternalStateVariables = 0;
-const int* Fake_ExternalStateVariablesTypes = 0;
-unsigned short Fake_requiresStiffnessTensor = 0;
-unsigned short Fake_requiresThermalExpansionCoefficientTensor = 0;
-unsigned short Fake_TemperatureRemovedFromExternalStateVariables = 1;
-unsigned short Fake_ComputesInternalEnergy = 0;
-unsigned short Fake_ComputesDissipatedEnergy = 0;
-unsigned short Fake_nParameters = 2;
-const char* Fake_Parameters[2] = {"limit", "mode"};
-int Fake_ParametersTypes[2] = {0, 2};
-double Fake_limit_ParameterDefaultValue = 1e-2;
-unsigned short Fake_mode_ParameterDefaultValue = 0;
-
-static double limit = 1e-2;
-static unsigned short mode = 0;
-int Fake_setParameter(const char* n, double v) {
-  if (strcmp(n, "limit") == 0) { limit = v; return 1; }
-  return 0;
-}
-int Fake_setUnsignedShortParameter(const char* n, unsigned short v) {
-  if (strcmp(n, "mode") == 0) { mode = v; return 1; }
-  return 0;
-}
-
-int Fake_PlaneStrain(Data* d) {
-  const double k = d->s1.mp[0];
-  int i;
-  if (d->K[0] > 50) { *(d->c) = 123.0; }
-  if (d->s1.esv[0] != 293.15) { strcpy(d->msg, "unexpected temperature"); return -1; }
-  if (mode == 1) { strcpy(d->msg, "always failing"); *(d->rdt) = 0.5; return -1; }
-  if (mode == 2) { d->s1.f[0] = NAN; d->s1.isv[0] = d->s0.isv[0] + 1; return 1; }
-  for (i = 0; i != 4; ++i) {
-    if (fabs(d->s1.g[i] - d->s0.g[i]) > limit) {
-      strcpy(d->msg, "increment too large");
-      *(d->rdt) = 0.25;
-      return -1;
-    }
-  }
-  for (i = 0; i != 4; ++i) {
-    d->s1.f[i] = d->s0.f[i] + k * (d->s1.g[i] - d->s0.g[i]);
-  }
-  d->s1.isv[0] = d->s0.isv[0] + 1;
-  {
-    const double r = d->K[0] > 50 ? d->K[0] - 100 : d->K[0];
-    if (r > 0.5) {
-      for (i = 0; i != 16; ++i) { d->K[i] = (i % 5 == 0) ? k : 0.0; }
-    }
-  }
-  if (*(d->rdt) > 2) { *(d->rdt) = 2; }
-  return 1;
-}
-
-const char* Fake2_mfront_ept = "Fake2";
-unsigned short Fake2_mfront_mkt = 1;
-unsigned short Fake2_api_version = 2;
-unsigned short Fake2_BehaviourType = 1;
-unsigned short Fake2_BehaviourKinematic = 1;
-"#;
-
-fn fake_library() -> Option<PathBuf> {
-    let dir = std::env::temp_dir().join(format!("nspfem-mfront-fake-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let src = dir.join("fake.c");
-    let lib = dir.join("libfake.so");
-    std::fs::write(&src, SOURCE).unwrap();
-    match Command::new("cc")
-        .args(["-shared", "-fPIC", "-O1", "-o"])
-        .arg(&lib)
-        .arg(&src)
-        .arg("-lm")
-        .output()
-    {
-        Ok(o) if o.status.success() => Some(lib),
-        Ok(o) => panic!(
-            "cc failed to compile the test library: {}",
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) => {
-            println!("skipped: no C compiler `cc` ({e})");
-            None
-        }
-    }
-}
+mod fake_common;
 
 fn one_point(
     b: &dyn Behaviour,
@@ -184,7 +59,9 @@ fn one_point(
 
 #[test]
 fn hand_written_generic_libraries() {
-    let Some(lib) = fake_library() else { return };
+    let Some(lib) = fake_common::compile("mfront", "") else {
+        return;
+    };
     // API version 2 is refused, naming the library and the version.
     let e = MFrontBehaviour::load(&lib, "Fake2", "PlaneStrain").unwrap_err();
     println!("{e}");

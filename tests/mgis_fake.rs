@@ -1,6 +1,6 @@
 //! The MGIS backend (feature `mgis`) against the native loader on the small
-//! hand-written generic-interface library of `tests/mfront_fake.rs` (its C
-//! source is read from that file and compiled here with `cc`): the same
+//! hand-written generic-interface library of `tests/mfront_fake.rs`
+//! (`tests/fake_common/fake.c`, compiled here with `cc`): the same
 //! refusal of API version 2, the same failures (message and proposed
 //! time-step scaling), the same refusal of a "success" with a NaN stress,
 //! the same speed of sound and parameters.
@@ -15,9 +15,11 @@ fn mgis_fake() {
 }
 
 #[cfg(feature = "mgis")]
+mod fake_common;
+
+#[cfg(feature = "mgis")]
 mod with_mgis {
     use std::path::PathBuf;
-    use std::process::Command;
 
     use nspfem::material::mfront::MFrontBehaviour;
     use nspfem::material::mgis::MgisBehaviour;
@@ -29,37 +31,9 @@ unsigned short Fake_nInitializeFunctions = 0;
 unsigned short Fake_nPostProcessings = 0;
 ";
 
-    /// The C source of `tests/mfront_fake.rs`, compiled into a library.
+    /// The library of `tests/fake_common`, with what MGIS also needs.
     fn fake_library() -> Option<PathBuf> {
-        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-        let text = std::fs::read_to_string(root.join("tests/mfront_fake.rs")).ok()?;
-        let start = text.find("const SOURCE: &str = r#\"")? + "const SOURCE: &str = r#\"".len();
-        let end = start + text[start..].find("\"#;")?;
-        let dir = std::env::temp_dir().join(format!("nspfem-mgis-fake-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let src = dir.join("fake.c");
-        let lib = dir.join("libfake.so");
-        // MGIS reads a few symbols that nspfem's reader does without (it
-        // refuses the library otherwise, naming the missing symbol).
-        let source = format!("{}\n{MGIS_EXTRAS}", &text[start..end]);
-        std::fs::write(&src, source).unwrap();
-        match Command::new("cc")
-            .args(["-shared", "-fPIC", "-O1", "-o"])
-            .arg(&lib)
-            .arg(&src)
-            .arg("-lm")
-            .output()
-        {
-            Ok(o) if o.status.success() => Some(lib),
-            Ok(o) => panic!(
-                "cc failed to compile the test library: {}",
-                String::from_utf8_lossy(&o.stderr)
-            ),
-            Err(e) => {
-                println!("skipped: no C compiler `cc` ({e})");
-                None
-            }
-        }
+        crate::fake_common::compile("mgis", MGIS_EXTRAS)
     }
 
     /// One point from zero to `eps1` with stiffness `k`: stress, ISV,
