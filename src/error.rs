@@ -104,6 +104,15 @@ pub enum Error {
         what: String,
     },
 
+    /// A checkpoint file cannot be used.
+    #[error("checkpoint `{path}` {what}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong with it.
+        what: String,
+    },
+
     /// A scenario file is invalid.
     #[error("scenario `{path}`: {what}")]
     Scenario {

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
@@ -24,9 +26,10 @@ enum Command {
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
-        /// Output directory.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
+        /// Output directory (default `out`, or with --restart the
+        /// checkpoint's folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Stop at this time (s) instead of the scenario's end time.
         #[arg(long)]
         end: Option<f64>,
@@ -39,6 +42,13 @@ enum Command {
         /// Hide the progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Write a checkpoint (OUT/checkpoint.nspfem) each time the simulated
+        /// time passes a multiple of this interval (s), and at the end.
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
+        /// Continue the run saved in this checkpoint (same scenario file).
+        #[arg(long, value_name = "FILE")]
+        restart: Option<PathBuf>,
     },
     /// Time one step, split by phase, on an elastic block of each size.
     Bench {
@@ -64,7 +74,31 @@ fn main() -> ExitCode {
             no_vtk,
             no_plots,
             quiet,
-        } => run(scenario, out, end, no_vtk, no_plots, quiet),
+            checkpoint_every,
+            restart,
+        } => {
+            let out = out.unwrap_or_else(|| match &restart {
+                Some(ck) => ck
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .map_or_else(|| PathBuf::from("."), PathBuf::from),
+                None => PathBuf::from("out"),
+            });
+            let opts = nspfem::io::RunOptions {
+                progress: !quiet,
+                end_time: end,
+                no_vtk,
+                no_plots,
+                checkpoint_every,
+                restart,
+                interrupt: Some(interrupt_flag()),
+            };
+            match run(scenario, out, &opts) {
+                Ok(true) => return ExitCode::from(130),
+                Ok(false) => Ok(()),
+                Err(e) => Err(e),
+            }
+        }
         Command::Bench { sizes, steps, json } => bench::bench(&sizes, steps, json.as_deref()),
     };
     match r {
@@ -76,21 +110,26 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(
-    scenario: PathBuf,
-    out: PathBuf,
-    end: Option<f64>,
-    no_vtk: bool,
-    no_plots: bool,
-    quiet: bool,
-) -> nspfem::Result<()> {
+/// A flag set by the first Ctrl-C (SIGINT); a second one exits at once.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            eprintln!("\nnspfem: interrupted again, exiting without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("\nnspfem: interrupted; writing a checkpoint and the results so far (Ctrl-C again to quit at once)");
+    });
+    if let Err(e) = installed {
+        eprintln!("nspfem: warning: Ctrl-C will not write a checkpoint ({e})");
+    }
+    flag
+}
+
+/// Runs a scenario; `Ok(true)` when it was interrupted.
+fn run(scenario: PathBuf, out: PathBuf, opts: &nspfem::io::RunOptions) -> nspfem::Result<bool> {
     let s = nspfem::io::Scenario::load(&scenario)?;
-    let opts = nspfem::io::RunOptions {
-        progress: !quiet,
-        end_time: end,
-        no_vtk,
-        no_plots,
-    };
     eprintln!(
         "nspfem: {} ({})",
         scenario.display(),
@@ -100,7 +139,7 @@ fn run(
             &s.title
         }
     );
-    let r = nspfem::io::run_scenario(&s, &out, &opts)?;
+    let r = nspfem::io::run_scenario(&s, &out, opts)?;
     let sm = &r.summary;
     println!(
         "finished: {} nodes, {} steps to t = {:.4} s in {:.2} s wall",
@@ -123,9 +162,31 @@ fn run(
     if let Some(n) = sm["plot_note"].as_str() {
         println!("note: {n}");
     }
-    println!(
-        "results in {}: result.pvd (open in ParaView), history.csv, summary.json, plot_*.png",
-        r.out_dir.display()
-    );
-    Ok(())
+    let mut written = Vec::new();
+    if !opts.no_vtk {
+        written.push("result.pvd (open in ParaView)");
+    }
+    written.extend(["history.csv", "summary.json"]);
+    if !opts.no_plots && sm["plots"].as_array().is_some_and(|p| !p.is_empty()) {
+        written.push("plot_*.png");
+    }
+    if sm["snapshots"].as_array().is_some_and(|p| !p.is_empty()) {
+        written.push("snapshot_*.png");
+    }
+    println!("results in {}: {}", r.out_dir.display(), written.join(", "));
+    if let Some(ck) = &r.checkpoint {
+        println!("checkpoint: {}", ck.display());
+    }
+    if r.interrupted {
+        eprintln!(
+            "nspfem: stopped at t = {:.6} s; continue with: nspfem run {} --restart {}",
+            r.model.time(),
+            scenario.display(),
+            r.checkpoint
+                .as_deref()
+                .unwrap_or(std::path::Path::new("?"))
+                .display()
+        );
+    }
+    Ok(r.interrupted)
 }

@@ -42,6 +42,11 @@ pub enum nspfem_status {
     BufferTooSmall = 12,
     /// An internal error (a caught panic); please report it.
     Panic = 13,
+    /// A checkpoint file is not an nspfem checkpoint, is truncated,
+    /// corrupted, of another format version, or does not fit together (the
+    /// message says which); a behaviour's library changed since it was
+    /// written gives `NSPFEM_STATUS_LIBRARY`.
+    Checkpoint = 14,
 }
 
 /// A failure: a status and its message.
@@ -82,6 +87,7 @@ impl From<Error> for Failure {
             Error::Integration { .. } => nspfem_status::Integration,
             Error::NonFinite { .. } => nspfem_status::NonFinite,
             Error::Library { .. } => nspfem_status::Library,
+            Error::Checkpoint { .. } => nspfem_status::Checkpoint,
             Error::Io { .. } | Error::Output { .. } | Error::Scenario { .. } => nspfem_status::Io,
         };
         Failure::new(status, e.to_string())
@@ -153,6 +159,7 @@ pub extern "C" fn nspfem_status_name(status: i32) -> *const c_char {
             11 => c"NSPFEM_STATUS_IO",
             12 => c"NSPFEM_STATUS_BUFFER_TOO_SMALL",
             13 => c"NSPFEM_STATUS_PANIC",
+            14 => c"NSPFEM_STATUS_CHECKPOINT",
             _ => c"NSPFEM_STATUS_UNKNOWN",
         };
         s.as_ptr()

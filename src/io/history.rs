@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 
 /// A table of values over time.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct History {
     columns: Vec<String>,
     rows: Vec<Vec<f64>>,

@@ -2,7 +2,11 @@
 //! plots and summary.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Map, Value};
@@ -97,10 +101,8 @@ fn node_quantity(q: &str) -> Option<fn(&Model, usize) -> f64> {
         "exx" => |m, j| m.strain(j)[0],
         "eyy" => |m, j| m.strain(j)[1],
         "exy" => |m, j| m.strain(j)[3] / std::f64::consts::SQRT_2,
-        "equivalent_plastic_strain" => |m, j| {
-            m.internal_state(j, "EquivalentPlasticStrain")
-                .map_or(0.0, |v| v[0])
-        },
+        // Checked by `check_plastic_strain` before a run: NaN never shows.
+        "equivalent_plastic_strain" => |m, j| m.plastic_strain(j).unwrap_or(f64::NAN),
         "mass" => |m, j| m.masses()[j],
         _ => return None,
     };
@@ -287,6 +289,56 @@ impl Probe {
     }
 }
 
+/// Fails unless every node of `nodes` has an equivalent plastic strain
+/// (a material whose behaviour has one, or that names one), so that a
+/// probe or snapshot of it never shows a silent value.
+fn check_plastic_strain(s: &Scenario, m: &Model, nodes: &[usize], what: &str) -> Result<()> {
+    let Some(&j) = nodes.iter().find(|&&j| m.plastic_strain(j).is_none()) else {
+        return Ok(());
+    };
+    let (g, _) = m.material_of(j).expect("a built model assigns every node");
+    let g = &m.materials()[g];
+    let info = g.behaviour().info();
+    Err(Error::Scenario {
+        path: s.path.clone(),
+        what: format!(
+            "{what}: node {j} of material `{}` has no equivalent plastic strain: behaviour `{}` \
+             has no internal state variable `{}`; name the scalar one to show with \
+             `equivalent_plastic_strain = \"<name>\"` in its [[materials]] entry (its internal \
+             state variables: [{}])",
+            g.name(),
+            info.name,
+            crate::material::DEFAULT_PLASTIC_STRAIN_VARIABLE,
+            info.internal_state_variables
+                .iter()
+                .map(|v| v.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    })
+}
+
+/// Copies the frames of `entries` from the folder of checkpoint `ck` into
+/// `out_dir` when the restarted run writes elsewhere, so that its
+/// `result.pvd` finds every frame.
+fn copy_frames(ck: &Path, out_dir: &Path, entries: &[(f64, String)]) -> Result<()> {
+    let src = ck.parent().unwrap_or(Path::new("."));
+    let same = match (src.canonicalize(), out_dir.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Ok(());
+    }
+    for (_, f) in entries {
+        let (from, to) = (src.join(f), out_dir.join(f));
+        if from.exists() {
+            std::fs::copy(&from, &to).map_err(|e| Error::io(&to, e))?;
+        }
+    }
+    Ok(())
+}
+
 /// Position and speed of the headmost node (largest x), m and m/s.
 pub fn front(m: &Model) -> (f64, f64) {
     let x = m.positions();
@@ -324,6 +376,46 @@ pub struct RunOptions {
     pub no_vtk: bool,
     /// Skip PNG plots.
     pub no_plots: bool,
+    /// Write [`CHECKPOINT_FILE`] into the output folder each time the
+    /// simulated time passes a multiple of this interval (s), and at the end.
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run saved in this checkpoint instead of starting anew.
+    pub restart: Option<PathBuf>,
+    /// When another thread sets this flag (e.g. on Ctrl-C), the run stops
+    /// after the current step, writes a checkpoint and its outputs so far,
+    /// and returns with [`RunResult::interrupted`] set.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+/// Name of the checkpoint a run writes into its output folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.nspfem";
+
+/// The scenario runner's part of a checkpoint: what the run has written and
+/// computed so far besides the model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct RunState {
+    /// SHA-256 of the scenario file the run was started with.
+    scenario: [u8; 32],
+    /// Node positions when the run started (after `[settle]`): probes and
+    /// analyses select and compare on them.
+    x0: Vec<[f64; 2]>,
+    settle_steps: Option<u64>,
+    history: History,
+    front_series: Vec<[f64; 4]>,
+    vtk_entries: Vec<(f64, String)>,
+    snapshots: Vec<PathBuf>,
+    probe_last: Vec<(f64, [f64; 2], f64)>,
+    /// Events (outputs and snapshots) completed.
+    events_done: usize,
+    /// Wall time of the run so far, s.
+    wall_seconds: f64,
+}
+
+fn run_state_error(path: &Path, what: impl std::fmt::Display) -> Error {
+    Error::Checkpoint {
+        path: path.to_path_buf(),
+        what: what.to_string(),
+    }
 }
 
 /// What a run produced.
@@ -337,19 +429,66 @@ pub struct RunResult {
     pub summary: Value,
     /// Output directory.
     pub out_dir: PathBuf,
+    /// The run stopped early on [`RunOptions::interrupt`].
+    pub interrupted: bool,
+    /// The last checkpoint written, if any.
+    pub checkpoint: Option<PathBuf>,
 }
 
 /// Runs a scenario into `out_dir`: `result.pvd` + `.vtu` files,
 /// `history.csv`, PNG plots and `summary.json`.
 pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<RunResult> {
     std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
-    let (mut model, settle_steps) = s.build_settled()?;
-    let x0 = model.positions().to_vec();
+    if let Some(t) = opts.checkpoint_every {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::invalid(format!(
+                "the checkpoint interval must be a positive time in s, got {t}"
+            )));
+        }
+    }
+    let (mut model, settle_steps, restored) = match &opts.restart {
+        None => {
+            let (m, settle_steps) = s.build_settled()?;
+            (m, settle_steps, None)
+        }
+        Some(ck) => {
+            let (m, host) = Model::load_checkpoint(ck)?;
+            if host.is_empty() {
+                return Err(run_state_error(
+                    ck,
+                    "holds a model only (written by Model::save or nspfem_model_save), \
+                     not a scenario run: a run can restart only from the checkpoint of a run",
+                ));
+            }
+            let st: RunState = postcard::from_bytes(&host)
+                .map_err(|e| run_state_error(ck, format!("has an unreadable run state: {e}")))?;
+            if st.scenario != s.digest {
+                return Err(run_state_error(
+                    ck,
+                    format!(
+                        "was written by a run of another version of the scenario file than `{}`: \
+                         restart with the scenario the run started with (`--end` may extend it)",
+                        s.path.display()
+                    ),
+                ));
+            }
+            (m, st.settle_steps, Some(st))
+        }
+    };
+    let x0 = match &restored {
+        Some(st) => st.x0.clone(),
+        None => model.positions().to_vec(),
+    };
     let probes: Vec<Probe> = s
         .probes
         .iter()
         .map(|p| Probe::new(s, p, &x0))
         .collect::<Result<_>>()?;
+    for (p, spec) in probes.iter().zip(&s.probes) {
+        if spec.quantity == "equivalent_plastic_strain" {
+            check_plastic_strain(s, &model, &p.nodes, &format!("probes `{}`", p.name))?;
+        }
+    }
     let refs: Vec<(usize, Expression)> = s
         .reference
         .iter()
@@ -371,12 +510,13 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         }
     }
     let mut history = History::new(columns);
-    let mut vtk = VtkSeries::new(out_dir);
+    let precision = s.vtk_precision()?;
+    let mut vtk = VtkSeries::new(out_dir, precision);
     let end = opts.end_time.unwrap_or(s.time.end);
     let interval = s.time.output_interval;
     let n_out = (end / interval).round().max(1.0) as usize;
 
-    let mut slope_series: Vec<[f64; 4]> = Vec::new();
+    let mut front_series: Vec<[f64; 4]> = Vec::new();
     let record = |m: &Model, h: &mut History, ss: &mut Vec<[f64; 4]>| -> Result<()> {
         if s.analysis.is_some() {
             let (fx, fv) = front(m);
@@ -393,22 +533,6 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         h.push(m.time(), &row);
         Ok(())
     };
-    record(&model, &mut history, &mut slope_series)?;
-    if !opts.no_vtk {
-        vtk.write(&model)?;
-    }
-    let bar = if opts.progress {
-        let b = ProgressBar::new((end * 1000.0).round() as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} t = {msg} ETA {eta}",
-            )
-            .expect("valid template"),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
     let snap_field = s
         .output
         .snapshot_field
@@ -418,6 +542,10 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         path: s.path.clone(),
         what: format!("output.snapshot_field: unknown quantity `{snap_field}`"),
     })?;
+    if !s.output.snapshots.is_empty() && snap_field == "equivalent_plastic_strain" {
+        let all: Vec<usize> = (0..model.n_nodes()).collect();
+        check_plastic_strain(s, &model, &all, "output.snapshot_field")?;
+    }
     // Event times: outputs and snapshots, in order.
     let mut events: Vec<(f64, bool)> = (1..=n_out)
         .map(|k| ((k as f64 * interval).min(end), true))
@@ -428,9 +556,9 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         }
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut snapshots = Vec::new();
+    let mut snapshots: Vec<PathBuf> = Vec::new();
     let mut snapshot_note = Value::Null;
-    let mut take_snapshot = |m: &Model| {
+    let mut take_snapshot = |m: &Model, snapshots: &mut Vec<PathBuf>| {
         if opts.no_plots || !snapshot_note.is_null() {
             return;
         }
@@ -440,11 +568,89 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             Err(e) => snapshot_note = Value::String(format!("snapshots skipped: {e}")),
         }
     };
-    if s.output.snapshots.contains(&0.0) {
-        take_snapshot(&model);
+    let mut events_done = 0;
+    let mut wall_before = 0.0;
+    match restored {
+        None => {
+            record(&model, &mut history, &mut front_series)?;
+            if !opts.no_vtk {
+                vtk.write(&model)?;
+            }
+            if s.output.snapshots.contains(&0.0) {
+                take_snapshot(&model, &mut snapshots);
+            }
+        }
+        Some(st) => {
+            if st.history.columns() != history.columns() || st.probe_last.len() != probes.len() {
+                return Err(run_state_error(
+                    opts.restart.as_deref().unwrap_or(out_dir),
+                    "does not match the scenario's probes",
+                ));
+            }
+            history = st.history;
+            front_series = st.front_series;
+            snapshots = st.snapshots;
+            events_done = st.events_done;
+            wall_before = st.wall_seconds;
+            for (p, last) in probes.iter().zip(st.probe_last) {
+                p.last.set(last);
+            }
+            if let Some(ck) = &opts.restart {
+                copy_frames(ck, out_dir, &st.vtk_entries)?;
+            }
+            vtk = VtkSeries::resume(out_dir, precision, st.vtk_entries);
+        }
     }
+    let bar = if opts.progress {
+        let b = ProgressBar::new((end * 1000.0).round() as u64);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} t = {msg} ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        b.set_position((model.time() * 1000.0) as u64);
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let checkpoint_path = out_dir.join(CHECKPOINT_FILE);
+    let mut last_checkpoint = None;
     let wall = Instant::now();
-    for (t_next, is_output) in events {
+    let steps0 = model.steps();
+    let every = opts.checkpoint_every;
+    let next_checkpoint = |t: f64| every.map_or(f64::INFINITY, |e| ((t / e).floor() + 1.0) * e);
+    let mut next_ck = next_checkpoint(model.time());
+    let save = |model: &Model,
+                history: &History,
+                front_series: &[[f64; 4]],
+                vtk: &VtkSeries,
+                snapshots: &[PathBuf],
+                events_done: usize|
+     -> Result<()> {
+        let st = RunState {
+            scenario: s.digest,
+            x0: x0.clone(),
+            settle_steps,
+            history: history.clone(),
+            front_series: front_series.to_vec(),
+            vtk_entries: vtk.entries().to_vec(),
+            snapshots: snapshots.to_vec(),
+            probe_last: probes.iter().map(|p| p.last.get()).collect(),
+            events_done,
+            wall_seconds: wall_before + wall.elapsed().as_secs_f64(),
+        };
+        let host = postcard::to_stdvec(&st)
+            .map_err(|e| run_state_error(&checkpoint_path, format!("cannot be encoded: {e}")))?;
+        model.save_checkpoint(&checkpoint_path, &host)
+    };
+    let interrupted = || {
+        opts.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+    };
+    let mut stopped = false;
+    'events: for (k, &(t_next, is_output)) in events.iter().enumerate().skip(events_done) {
         while model.time() < t_next * (1.0 - 1e-12) {
             model.step_capped(t_next - model.time())?;
             if model.steps() % 20 == 0 {
@@ -454,21 +660,44 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                     "{:.4} s / {end} s, dt = {:.3e} s, {:.0} steps/s",
                     model.time(),
                     model.dt(),
-                    model.steps() as f64 / el
+                    (model.steps() - steps0) as f64 / el
                 ));
             }
+            if interrupted() {
+                save(&model, &history, &front_series, &vtk, &snapshots, k)?;
+                last_checkpoint = Some(checkpoint_path.clone());
+                stopped = true;
+                break 'events;
+            }
+            if model.time() >= next_ck {
+                save(&model, &history, &front_series, &vtk, &snapshots, k)?;
+                last_checkpoint = Some(checkpoint_path.clone());
+                next_ck = next_checkpoint(model.time());
+            }
         }
-        if !is_output {
-            take_snapshot(&model);
-            continue;
+        if is_output {
+            record(&model, &mut history, &mut front_series)?;
+            if !opts.no_vtk {
+                vtk.write(&model)?;
+            }
+        } else {
+            take_snapshot(&model, &mut snapshots);
         }
-        record(&model, &mut history, &mut slope_series)?;
-        if !opts.no_vtk {
-            vtk.write(&model)?;
-        }
+        events_done = k + 1;
+    }
+    if every.is_some() && !stopped {
+        save(
+            &model,
+            &history,
+            &front_series,
+            &vtk,
+            &snapshots,
+            events_done,
+        )?;
+        last_checkpoint = Some(checkpoint_path.clone());
     }
     bar.finish_and_clear();
-    let wall_s = wall.elapsed().as_secs_f64();
+    let wall_s = wall_before + wall.elapsed().as_secs_f64();
     history.write_csv(&out_dir.join("history.csv"))?;
     let mut plots = Vec::new();
     let mut plot_note = Value::Null;
@@ -514,9 +743,9 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     {
         let crest0 = crest_x(&x0, model.spacing(), *top_y, *crest_drop);
         let crest1 = crest_x(model.positions(), model.spacing(), *top_y, *crest_drop);
-        let last = slope_series.last().copied().unwrap_or_default();
+        let last = front_series.last().copied().unwrap_or_default();
         let peak = |k: usize| {
-            slope_series.iter().fold((f64::NEG_INFINITY, 0.0), |a, r| {
+            front_series.iter().fold((f64::NEG_INFINITY, 0.0), |a, r| {
                 if r[k] > a.0 {
                     (r[k], r[0])
                 } else {
@@ -660,6 +889,10 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "snapshot_note": snapshot_note,
         "optimisations": model.optimisations(),
         "optimisation_failures": model.optimisation_failures(),
+        "interrupted": stopped,
+        "restarted_from": opts.restart.as_ref().map(|p| p.display().to_string()),
+        "checkpoint": last_checkpoint.as_ref().map(|p| p.display().to_string()),
+        "vtk_precision": format!("{precision:?}"),
     });
     let spath = out_dir.join("summary.json");
     std::fs::write(
@@ -672,6 +905,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         history,
         summary,
         out_dir: out_dir.to_path_buf(),
+        interrupted: stopped,
+        checkpoint: last_checkpoint,
     })
 }
 

@@ -13,6 +13,7 @@
 //! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor
 //! [node_sets] name = { x = .., y = .., x_min = .., x_max = .., y_min = .., y_max = .. }  or a list of such boxes (union)
 //! [[materials]] name, behaviour, density (kg/m³), nodes = "set" (default all), wave_speed (m/s, optional)
+//!               equivalent_plastic_strain = "ISV name" (shown as `equivalent_plastic_strain`)
 //!               [materials.properties] Name = value   [materials.internal_state] Name = [..]
 //!               [materials.external_state] Temperature = 293.15
 //! [[velocity]] nodes = "set", vx = .., vy = ..       # prescribed, m/s
@@ -93,6 +94,10 @@ pub struct Scenario {
     /// Path of the scenario file.
     #[serde(skip)]
     pub path: PathBuf,
+    /// SHA-256 of the file's text (set by [`Scenario::load`]; a restart
+    /// checks it against the checkpoint's).
+    #[serde(skip)]
+    pub digest: [u8; 32],
 }
 
 /// `[mesh]`.
@@ -244,6 +249,10 @@ pub struct OutputSpec {
     /// minimum to its 98th percentile); values beyond take the end colours.
     #[serde(default)]
     pub snapshot_range: Option<[f64; 2]>,
+    /// Floating-point type of the VTK point data: `"float32"` (default) or
+    /// `"float64"`.
+    #[serde(default)]
+    pub vtk_precision: Option<String>,
 }
 
 /// `[analysis]`: figures computed at the end of a run.
@@ -366,6 +375,10 @@ pub struct MaterialSpec {
     /// Wave speed for the time step, m/s (default: from the behaviour).
     #[serde(default)]
     pub wave_speed: Option<f64>,
+    /// The scalar internal state variable shown as the equivalent plastic
+    /// strain (default `EquivalentPlasticStrain` when the behaviour has it).
+    #[serde(default)]
+    pub equivalent_plastic_strain: Option<String>,
 }
 
 /// One `[[velocity]]` entry.
@@ -577,9 +590,24 @@ impl Scenario {
             what: e.to_string(),
         })?;
         s.path = path.to_path_buf();
+        s.digest =
+            sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&text)).into();
         s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         s.check()?;
         Ok(s)
+    }
+
+    /// The floating-point type of the VTK point data (`[output]
+    /// vtk_precision`).
+    pub fn vtk_precision(&self) -> Result<crate::io::vtk::Precision> {
+        match &self.output.vtk_precision {
+            None => Ok(crate::io::vtk::Precision::default()),
+            Some(p) => crate::io::vtk::Precision::parse(p).ok_or_else(|| {
+                self.err(format!(
+                    "output.vtk_precision: `{p}` is not \"float32\" or \"float64\""
+                ))
+            }),
+        }
     }
 
     fn err(&self, what: impl Into<String>) -> Error {
@@ -590,6 +618,7 @@ impl Scenario {
     }
 
     fn check(&self) -> Result<()> {
+        self.vtk_precision()?;
         if !(self.mesh.spacing.is_finite() && self.mesh.spacing > 0.0) {
             return Err(self.err(format!(
                 "mesh.spacing = {} must be a positive length in m",
@@ -805,6 +834,10 @@ impl Scenario {
             }
             if let Some(c) = m.wave_speed {
                 g.set_wave_speed(c)?;
+            }
+            if let Some(v) = &m.equivalent_plastic_strain {
+                g.set_plastic_strain_variable(v)
+                    .map_err(|e| self.err(format!("materials `{}`: {e}", m.name)))?;
             }
         }
         for rb in &self.rigid_bodies {

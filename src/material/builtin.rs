@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use super::tensor::{deviator, dot, Isotropic};
 use super::{
-    Behaviour, BehaviourInfo, Hypothesis, PointFailure, Points, Tangent, Variable, WaveSpeedSource,
+    Behaviour, BehaviourInfo, BehaviourOrigin, Hypothesis, PointFailure, Points, Tangent, Variable,
+    WaveSpeedSource,
 };
 use crate::error::{Error, Result};
 
@@ -73,6 +74,12 @@ impl Default for Elastic {
 impl Behaviour for Elastic {
     fn info(&self) -> &BehaviourInfo {
         &self.info
+    }
+
+    fn origin(&self) -> Option<BehaviourOrigin> {
+        Some(BehaviourOrigin::Builtin {
+            name: self.info.name.clone(),
+        })
     }
 
     fn integrate(&self, _dt: f64, tangent: Tangent, mut p: Points<'_>) -> Result<(), PointFailure> {
@@ -160,6 +167,12 @@ impl Default for MisesVoce {
 impl Behaviour for MisesVoce {
     fn info(&self) -> &BehaviourInfo {
         &self.info
+    }
+
+    fn origin(&self) -> Option<BehaviourOrigin> {
+        Some(BehaviourOrigin::Builtin {
+            name: self.info.name.clone(),
+        })
     }
 
     fn integrate(&self, _dt: f64, tangent: Tangent, mut p: Points<'_>) -> Result<(), PointFailure> {

@@ -24,7 +24,7 @@ pub enum PropertyValue {
 }
 
 /// Arrays of one state (`s0` or `s1`).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 struct State {
     gradients: Vec<f64>,
     stress: Vec<f64>,
@@ -33,9 +33,12 @@ struct State {
 }
 
 /// One behaviour with its nodes and their state.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MaterialGroup {
     name: String,
+    /// Not serialised: a checkpoint records where the behaviour comes from
+    /// and loads it again (`solver::checkpoint`).
+    #[serde(skip, default = "super::unloaded")]
     behaviour: Arc<dyn Behaviour>,
     sizes: StateSizes,
     nodes: Vec<usize>,
@@ -45,7 +48,14 @@ pub struct MaterialGroup {
     s1: State,
     wave_speed: f64,
     wave_speed_source: WaveSpeedSource,
+    /// The scalar internal state variable shown as the equivalent plastic
+    /// strain: its name and offset.
+    plastic_strain: Option<(String, usize)>,
 }
+
+/// The internal state variable shown as the equivalent plastic strain when
+/// none is named.
+pub const DEFAULT_PLASTIC_STRAIN_VARIABLE: &str = "EquivalentPlasticStrain";
 
 impl MaterialGroup {
     /// Creates a group. Every material property of the behaviour must be in
@@ -116,6 +126,11 @@ impl MaterialGroup {
             esv,
         };
         let s1 = s0.clone();
+        let plastic_strain = info
+            .internal_state_variable(DEFAULT_PLASTIC_STRAIN_VARIABLE)
+            .ok()
+            .filter(|&(_, size)| size == 1)
+            .map(|(o, _)| (DEFAULT_PLASTIC_STRAIN_VARIABLE.to_string(), o));
         let mut g = MaterialGroup {
             name: name.to_string(),
             behaviour,
@@ -127,6 +142,7 @@ impl MaterialGroup {
             s1,
             wave_speed: 0.0,
             wave_speed_source: WaveSpeedSource::ElasticProperties,
+            plastic_strain,
         };
         g.update_wave_speed()?;
         Ok(g)
@@ -173,6 +189,73 @@ impl MaterialGroup {
         }
         self.wave_speed = c;
         self.wave_speed_source = WaveSpeedSource::User;
+        Ok(())
+    }
+
+    /// Names the scalar internal state variable shown (in VTK files, probes
+    /// and snapshots) as the group's equivalent plastic strain, e.g.
+    /// `EquivalentViscoplasticStrain`. The default is
+    /// [`DEFAULT_PLASTIC_STRAIN_VARIABLE`] when the behaviour has it.
+    pub fn set_plastic_strain_variable(&mut self, name: &str) -> Result<()> {
+        let (o, size) = self.behaviour.info().internal_state_variable(name)?;
+        if size != 1 {
+            return Err(Error::invalid(format!(
+                "material `{}`: internal state variable `{name}` of behaviour `{}` has {size} \
+                 components; the equivalent plastic strain must be a scalar",
+                self.name,
+                self.behaviour.info().name
+            )));
+        }
+        self.plastic_strain = Some((name.to_string(), o));
+        Ok(())
+    }
+
+    /// Name of the internal state variable shown as the equivalent plastic
+    /// strain (`None`: the behaviour has none, or none was named).
+    pub fn plastic_strain_variable(&self) -> Option<&str> {
+        self.plastic_strain.as_ref().map(|(n, _)| n.as_str())
+    }
+
+    /// Equivalent plastic strain of group node `i` (`None` without a
+    /// [`Self::plastic_strain_variable`]).
+    pub fn plastic_strain(&self, i: usize) -> Option<f64> {
+        self.plastic_strain
+            .as_ref()
+            .map(|&(_, o)| self.internal_state(i)[o])
+    }
+
+    /// Attaches `behaviour` to a group read back from a checkpoint; its
+    /// state sizes must be the group's.
+    pub(crate) fn attach_behaviour(
+        &mut self,
+        behaviour: Arc<dyn Behaviour>,
+    ) -> std::result::Result<(), String> {
+        let sizes = StateSizes::of(behaviour.info());
+        if sizes != self.sizes {
+            return Err(format!(
+                "behaviour `{}` has state sizes {sizes:?}, the saved state {:?}",
+                behaviour.info().name,
+                self.sizes
+            ));
+        }
+        let n = self.nodes.len();
+        let lens = [
+            self.density.len() == n,
+            self.material_properties.len() == n * sizes.mp,
+            [&self.s0, &self.s1].iter().all(|s| {
+                s.gradients.len() == n * sizes.gradients
+                    && s.stress.len() == n * sizes.gradients
+                    && s.isv.len() == n * sizes.isv
+                    && s.esv.len() == n * sizes.esv
+            }),
+            self.plastic_strain
+                .as_ref()
+                .is_none_or(|&(_, o)| o < sizes.isv),
+        ];
+        if lens.contains(&false) {
+            return Err("the saved state arrays do not fit its behaviour's sizes".into());
+        }
+        self.behaviour = behaviour;
         Ok(())
     }
 

@@ -16,7 +16,7 @@ pub mod mfront;
 pub mod mgis;
 pub mod tensor;
 
-pub use group::{MaterialGroup, PropertyValue};
+pub use group::{MaterialGroup, PropertyValue, DEFAULT_PLASTIC_STRAIN_VARIABLE};
 
 use std::fmt;
 
@@ -67,7 +67,7 @@ impl fmt::Display for Hypothesis {
 }
 
 /// Kind of a variable (MFront's low 3 bits of a variable type).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum VariableKind {
     /// A scalar.
     Scalar,
@@ -284,7 +284,7 @@ impl<'a> Points<'a> {
 }
 
 /// Floats per point of each array of a group.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct StateSizes {
     /// Gradients (= thermodynamic forces), 4 in 2D.
     pub gradients: usize,
@@ -331,7 +331,7 @@ pub struct PointFailure {
 }
 
 /// Where the wave speed of the CFL step comes from.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum WaveSpeedSource {
     /// `sqrt((λ+2μ)/ρ)` from YoungModulus and PoissonRatio.
     ElasticProperties,
@@ -339,6 +339,46 @@ pub enum WaveSpeedSource {
     SpeedOfSound,
     /// Given by the user.
     User,
+}
+
+/// Where a behaviour comes from, so that it can be loaded again (what a
+/// checkpoint records).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum BehaviourOrigin {
+    /// A built-in behaviour, by name (see [`builtin::builtin`]).
+    Builtin {
+        /// Its name.
+        name: String,
+    },
+    /// A behaviour of an MFront generic-interface library.
+    Library {
+        /// The library file.
+        path: std::path::PathBuf,
+        /// The behaviour's name.
+        name: String,
+        /// The modelling hypothesis it was loaded for.
+        hypothesis: String,
+        /// The backend that loaded it (one of [`MFRONT_BACKENDS`]).
+        backend: String,
+    },
+}
+
+impl fmt::Display for BehaviourOrigin {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BehaviourOrigin::Builtin { name } => write!(f, "built-in `{name}`"),
+            BehaviourOrigin::Library {
+                path,
+                name,
+                hypothesis,
+                backend,
+            } => write!(
+                f,
+                "`{name}` ({hypothesis}) of {} through the {backend} backend",
+                path.display()
+            ),
+        }
+    }
 }
 
 /// A constitutive behaviour: built-in or loaded from an MFront library.
@@ -375,6 +415,19 @@ pub trait Behaviour: Send + Sync + fmt::Debug {
         None
     }
 
+    /// Where the behaviour comes from, for loading it again from a
+    /// checkpoint; `None` for a behaviour that cannot be loaded by name
+    /// (one implemented by the host).
+    fn origin(&self) -> Option<BehaviourOrigin> {
+        None
+    }
+
+    /// The parameters set through [`Behaviour::set_parameter`] on this
+    /// behaviour so far, each with its last value, in the order first set.
+    fn parameter_values(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+
     /// Sets a parameter by name (for MFront libraries this is global to the
     /// library). Built-in behaviours have none.
     fn set_parameter(&self, name: &str, _value: f64) -> Result<()> {
@@ -391,6 +444,45 @@ pub trait Behaviour: Send + Sync + fmt::Debug {
                 .join(", "),
         })
     }
+}
+
+/// The behaviour of a material group read back from a checkpoint before the
+/// checkpoint loader attaches the real one: every call fails.
+#[derive(Debug)]
+struct Unloaded {
+    info: BehaviourInfo,
+}
+
+impl Behaviour for Unloaded {
+    fn info(&self) -> &BehaviourInfo {
+        &self.info
+    }
+    fn integrate(&self, _: f64, _: Tangent, _: Points<'_>) -> Result<(), PointFailure> {
+        Err(PointFailure {
+            point: 0,
+            message: "behaviour not loaded (a model read from a checkpoint without its behaviours)"
+                .into(),
+            rdt: 1.0,
+        })
+    }
+    fn wave_speed(&self, _: &[f64], _: f64) -> Option<(f64, WaveSpeedSource)> {
+        None
+    }
+}
+
+/// The placeholder behaviour of a deserialised material group.
+pub(crate) fn unloaded() -> std::sync::Arc<dyn Behaviour> {
+    std::sync::Arc::new(Unloaded {
+        info: BehaviourInfo {
+            name: "(not loaded)".into(),
+            source: String::new(),
+            hypothesis: Hypothesis::PlaneStrain,
+            material_properties: Vec::new(),
+            internal_state_variables: Vec::new(),
+            external_state_variables: Vec::new(),
+            parameters: Vec::new(),
+        },
+    })
 }
 
 /// Integrates `points` with `behaviour`, in parallel over chunks of points

@@ -51,7 +51,7 @@ pub const DEFAULT_FLIP_HYSTERESIS: f64 = 0.02;
 const PAR_MIN: usize = 2048;
 
 /// The mesh of the current node positions.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Mesh {
     n_nodes: usize,
     /// Characteristic node spacing `h`, m.
@@ -84,6 +84,7 @@ pub struct Mesh {
     patch_transpose: Vec<usize>,
     /// Smallest altitude of the kept triangles, m.
     h_min: f64,
+    #[serde(skip)]
     last_triangulation: std::time::Duration,
     flips: usize,
     /// The Delaunay triangulation of the nodes and a far frame, kept for
@@ -431,6 +432,48 @@ impl Mesh {
             }
         };
         split_fill(po, 0, n, &mut self.patch_transpose, &fill_t);
+    }
+
+    /// Checks the lengths and indices of the mesh's arrays against its
+    /// node count (for a mesh read back from a checkpoint).
+    pub(crate) fn check_consistency(&self) -> std::result::Result<(), String> {
+        let n = self.n_nodes;
+        let bad = |w: &str| Err(format!("mesh: {w}"));
+        if [self.boundary.len(), self.smoothing_area.len()]
+            .iter()
+            .any(|&l| l != n)
+            || self.patch_offsets.len() != n + 1
+            || self.node_tri_offsets.len() != n + 1
+        {
+            return bad("per-node arrays of the wrong length");
+        }
+        let nt = self.triangles.len();
+        if self.triangle_area.len() != nt
+            || self.triangles.iter().flatten().any(|&v| v as usize >= n)
+        {
+            return bad("a kept triangle refers to a node out of range");
+        }
+        let np = self.patch_nodes.len();
+        let monotone = |o: &[usize], end: usize| {
+            o.first() == Some(&0) && o.last() == Some(&end) && o.windows(2).all(|w| w[0] <= w[1])
+        };
+        if !monotone(&self.patch_offsets, np)
+            || self.patch_grad.len() != np
+            || self.patch_transpose.len() != np
+            || self.patch_nodes.iter().any(|&v| v as usize >= n)
+            || self.patch_transpose.iter().any(|&p| p >= np)
+        {
+            return bad("patch arrays out of range");
+        }
+        if !monotone(&self.node_tri_offsets, self.node_tri.len())
+            || self.node_tri.iter().any(|&t| t as usize >= nt)
+        {
+            return bad("node-to-triangle arrays out of range");
+        }
+        if self.kinetic_valid && !self.kinetic.is_consistent(n) {
+            return bad("the kept Delaunay triangulation refers to vertices out of range");
+        }
+        Ok(())
     }
 
     /// Number of nodes.

@@ -69,7 +69,7 @@ fn neighbours(
 
 /// A Delaunay triangulation of the nodes and a frame of four far points,
 /// with triangle neighbours, kept from one rebuild to the next.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Kinetic {
     /// Triangles, counter-clockwise; vertices `n..n + 4` are the frame.
     pub tris: Vec<[u32; 3]>,
@@ -81,7 +81,9 @@ pub(crate) struct Kinetic {
     pub frame: [[f64; 2]; 4],
     /// Box the nodes must stay in: `[x_min, y_min, x_max, y_max]`.
     pub inner: [f64; 4],
+    #[serde(skip)]
     stack: Vec<(u32, u8)>,
+    #[serde(skip)]
     edges: Vec<(u64, u32)>,
 }
 
@@ -130,6 +132,20 @@ impl Kinetic {
 
     /// Makes this a copy of `other`'s triangulation, reusing the buffers
     /// (the derived `clone_from` would allocate anew at every rebuild).
+    /// Whether the triangles and neighbours refer to the `n` nodes and four
+    /// frame vertices and to existing triangles only.
+    pub fn is_consistent(&self, n: usize) -> bool {
+        let nt = self.tris.len();
+        self.n == n
+            && self.nbr.len() == nt
+            && self.tris.iter().flatten().all(|&v| (v as usize) < n + 4)
+            && self
+                .nbr
+                .iter()
+                .flatten()
+                .all(|&t| t == u32::MAX || (t as usize) < nt)
+    }
+
     pub fn copy_from(&mut self, other: &Kinetic) {
         self.tris.clone_from(&other.tris);
         self.nbr.clone_from(&other.nbr);

@@ -83,7 +83,7 @@ pub const PUSH_DEPTH: f64 = 1e-2;
 pub const OPEN_DEPTH: f64 = 1.0;
 
 /// How a rigid body moves (translation only).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     /// Does not move.
     Fixed,
@@ -197,7 +197,7 @@ impl Motion {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Segment {
     /// Start point (reference position), m.
     p: [f64; 2],
@@ -210,7 +210,7 @@ struct Segment {
 }
 
 /// A rigid boundary: segments, a motion, a friction coefficient.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RigidBody {
     name: String,
     /// Points as given, at time `t_ref`.
@@ -229,7 +229,7 @@ pub struct RigidBody {
 }
 
 /// Contact force of one step on one rigid body.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reaction {
     /// Total force exerted by the body on the material, N/m (mean over the
     /// step). The force on the body is its opposite.
@@ -633,7 +633,7 @@ impl RigidBody {
 }
 
 /// The rigid bodies of a model and the contact state of its nodes.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RigidBodies {
     bodies: Vec<RigidBody>,
     /// Contact acceleration of each node left by the last committed step.

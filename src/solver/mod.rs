@@ -6,6 +6,7 @@
 //! buffers and a second mesh, and swaps them in only when the step is
 //! complete. A behaviour failure is retried with a smaller time step.
 
+pub mod checkpoint;
 pub mod contact;
 mod optimise;
 mod timing;
@@ -25,7 +26,7 @@ use crate::mesh::{duplicate_nodes, Mesh, DEFAULT_ALPHA};
 pub const DEFAULT_CFL: f64 = 0.9;
 
 /// Solver settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverOptions {
     /// Courant factor (method.md: 0.9).
     pub cfl: f64,
@@ -76,7 +77,7 @@ struct Scratch {
 }
 
 /// One NSPFEM simulation.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Model {
     spacing: f64,
     alpha: f64,
@@ -92,6 +93,9 @@ pub struct Model {
     f_ext: Vec<[f64; 2]>,
     gravity: [f64; 2],
     mesh: Mesh,
+    /// Scratch for the next rebuild (a checkpoint restores it as a copy of
+    /// `mesh`).
+    #[serde(skip)]
     mesh_next: Mesh,
     groups: Vec<MaterialGroup>,
     /// Group and index within the group of every node (`u32::MAX`: none).
@@ -104,6 +108,7 @@ pub struct Model {
     steps: u64,
     internal_work: f64,
     times: PhaseTimes,
+    #[serde(skip)]
     scratch: Scratch,
     optimisation: OptimisationOptions,
     optimisations: u64,
@@ -477,20 +482,7 @@ impl Model {
                 what: format!("at ({}, {}) has no material", self.x[j][0], self.x[j][1]),
             });
         }
-        let n = self.x.len();
-        let s = &mut self.scratch;
-        for buf in [
-            &mut s.du,
-            &mut s.f_int,
-            &mut s.x,
-            &mut s.u,
-            &mut s.v,
-            &mut s.a,
-        ] {
-            buf.resize(n, [0.0; 2]);
-        }
-        s.deps.resize(n, [0.0; 3]);
-        s.stress.resize(n, [0.0; 3]);
+        self.size_scratch();
         // Initial acceleration from the initial stress.
         self.gather_stress(false);
         let mut a = std::mem::take(&mut self.scratch.a);
@@ -519,6 +511,24 @@ impl Model {
         }
         self.prepared = true;
         Ok(())
+    }
+
+    /// Sizes the scratch buffers of a step for the model's nodes.
+    fn size_scratch(&mut self) {
+        let n = self.x.len();
+        let s = &mut self.scratch;
+        for buf in [
+            &mut s.du,
+            &mut s.f_int,
+            &mut s.x,
+            &mut s.u,
+            &mut s.v,
+            &mut s.a,
+        ] {
+            buf.resize(n, [0.0; 2]);
+        }
+        s.deps.resize(n, [0.0; 3]);
+        s.stress.resize(n, [0.0; 3]);
     }
 
     /// Nodal stresses `[σ_xx, σ_yy, σ_xy]` into the scratch buffer, from `s0`
@@ -927,6 +937,26 @@ impl Model {
         let grp = &self.groups[g];
         let (o, size) = grp.behaviour().info().internal_state_variable(name).ok()?;
         Some(&grp.internal_state(i)[o..o + size])
+    }
+    /// Equivalent plastic strain of node `j`: the scalar internal state
+    /// variable its material names for it (see
+    /// [`MaterialGroup::set_plastic_strain_variable`]); `None` when the
+    /// node's material has none.
+    pub fn plastic_strain(&self, j: usize) -> Option<f64> {
+        let (g, i) = self.material_of(j)?;
+        self.groups[g].plastic_strain(i)
+    }
+    /// The equivalent plastic strain of every node (NaN at nodes whose
+    /// material has none), or `None` when no material has one.
+    pub fn equivalent_plastic_strain(&self) -> Option<Vec<f64>> {
+        self.groups
+            .iter()
+            .any(|g| g.plastic_strain_variable().is_some())
+            .then(|| {
+                (0..self.n_nodes())
+                    .map(|j| self.plastic_strain(j).unwrap_or(f64::NAN))
+                    .collect()
+            })
     }
     /// Kinetic energy, J per metre of thickness.
     pub fn kinetic_energy(&self) -> f64 {

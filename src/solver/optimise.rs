@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::mesh::{signed_area, Mesh};
 
 /// Settings of the mesh optimisation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OptimisationOptions {
     /// Optimise automatically when `Δt < Δt₀ / trigger_ratio` (0: never).
     pub trigger_ratio: f64,

@@ -3,7 +3,7 @@
 use std::time::Duration;
 
 /// Accumulated wall time of each phase of [`super::Model::step`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseTimes {
     /// Delaunay triangulation (spade).
     pub triangulation: Duration,

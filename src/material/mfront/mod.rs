@@ -36,7 +36,8 @@ use loader::{IntegrateFn, Lib, Setters};
 use super::group::DEFAULT_TEMPERATURE;
 use super::tensor::Isotropic;
 use super::{
-    Behaviour, BehaviourInfo, Hypothesis, Parameter, PointFailure, Points, Tangent, WaveSpeedSource,
+    Behaviour, BehaviourInfo, BehaviourOrigin, Hypothesis, Parameter, PointFailure, Points,
+    Tangent, WaveSpeedSource,
 };
 use crate::error::{Error, Result};
 
@@ -71,6 +72,8 @@ pub struct MFrontBehaviour {
     temperature: Option<usize>,
     /// Whether an isotropic `ElasticStrain` of 4 components is an ISV.
     has_elastic_strain: bool,
+    /// Parameters set so far with their last values, in the order first set.
+    parameters_set: std::sync::Mutex<Vec<(String, f64)>>,
 }
 
 impl std::fmt::Debug for MFrontBehaviour {
@@ -195,7 +198,39 @@ impl MFrontBehaviour {
             elastic,
             temperature,
             has_elastic_strain,
+            parameters_set: std::sync::Mutex::new(Vec::new()),
         })
+    }
+
+    /// Records that parameter `name` was set to `value` (for
+    /// [`Behaviour::parameter_values`]).
+    pub(crate) fn record_parameter(&self, name: &str, value: f64) {
+        let mut set = self
+            .parameters_set
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        match set.iter_mut().find(|(n, _)| n == name) {
+            Some(p) => p.1 = value,
+            None => set.push((name.to_string(), value)),
+        }
+    }
+
+    /// [`Behaviour::parameter_values`], shared with the MGIS backend.
+    pub(crate) fn recorded_parameters(&self) -> Vec<(String, f64)> {
+        self.parameters_set
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// The origin of this behaviour loaded through `backend`.
+    pub(crate) fn origin_with(&self, backend: &str) -> BehaviourOrigin {
+        BehaviourOrigin::Library {
+            path: self.lib.path().to_path_buf(),
+            name: self.info.name.clone(),
+            hypothesis: self.info.hypothesis.mfront_name().to_string(),
+            backend: backend.to_string(),
+        }
     }
 
     /// Everything the behaviour exports about itself.
@@ -325,7 +360,17 @@ impl Behaviour for MFrontBehaviour {
         )?;
         self.setters
             .set(p.kind, name, value)
-            .map_err(|e| self.parameter_error(name, e))
+            .map_err(|e| self.parameter_error(name, e))?;
+        self.record_parameter(name, value);
+        Ok(())
+    }
+
+    fn origin(&self) -> Option<BehaviourOrigin> {
+        Some(self.origin_with("native"))
+    }
+
+    fn parameter_values(&self) -> Vec<(String, f64)> {
+        self.recorded_parameters()
     }
 }
 

@@ -46,8 +46,8 @@ use super::mfront::{
     Metadata, OutOfBoundsPolicy,
 };
 use super::{
-    Behaviour, BehaviourInfo, Parameter, PointFailure, Points, Tangent, Variable, VariableKind,
-    WaveSpeedSource,
+    Behaviour, BehaviourInfo, BehaviourOrigin, Parameter, PointFailure, Points, Tangent, Variable,
+    VariableKind, WaveSpeedSource,
 };
 use crate::error::{Error, Result};
 
@@ -660,7 +660,17 @@ impl Behaviour for MgisBehaviour {
                 sys::mgis_bv_behaviour_set_unsigned_short_parameter(b, c.as_ptr(), value as u16)
             },
         };
-        ok(st).map_err(|_| self.parameter_error(name, "the library refused the value".into()))
+        ok(st).map_err(|_| self.parameter_error(name, "the library refused the value".into()))?;
+        self.native.record_parameter(name, value);
+        Ok(())
+    }
+
+    fn origin(&self) -> Option<BehaviourOrigin> {
+        Some(self.native.origin_with("mgis"))
+    }
+
+    fn parameter_values(&self) -> Vec<(String, f64)> {
+        self.native.recorded_parameters()
     }
 }
 
