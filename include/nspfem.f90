@@ -38,6 +38,7 @@ module nspfem
   integer(c_int), parameter :: NSPFEM_STATUS_IO = 11
   integer(c_int), parameter :: NSPFEM_STATUS_BUFFER_TOO_SMALL = 12
   integer(c_int), parameter :: NSPFEM_STATUS_PANIC = 13
+  integer(c_int), parameter :: NSPFEM_STATUS_CHECKPOINT = 14
 
   ! nspfem_variable_kind
   integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_MATERIAL_PROPERTY = 0
@@ -344,6 +345,18 @@ module nspfem
       integer(c_int64_t), intent(out) :: steps
       integer(c_int) :: nspfem_model_settle
     end function
+    function nspfem_model_save(model, path) bind(c, name="nspfem_model_save")
+      import :: c_int, c_ptr, c_char
+      type(c_ptr), value :: model
+      character(kind=c_char), dimension(*), intent(in) :: path
+      integer(c_int) :: nspfem_model_save
+    end function
+    function nspfem_model_load(path, out) bind(c, name="nspfem_model_load")
+      import :: c_int, c_ptr, c_char
+      character(kind=c_char), dimension(*), intent(in) :: path
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_model_load
+    end function
     function nspfem_model_time(model, time) bind(c, name="nspfem_model_time")
       import :: c_int, c_ptr, c_double
       type(c_ptr), value :: model
@@ -599,10 +612,12 @@ contains
     character(len=:), allocatable :: s
     character(kind=c_char) :: buf(256)
     integer(c_size_t) :: need, i
-    s = ""
     status = nspfem_behaviour_variable_name(behaviour, kind, index, buf, 256_c_size_t, need)
-    if (status /= NSPFEM_STATUS_OK) return
-    allocate(character(len=need - 1) :: s)
+    if (status /= NSPFEM_STATUS_OK) then
+      s = ""
+      return
+    end if
+    s = repeat(" ", need - 1)
     do i = 1, need - 1
       s(i:i) = buf(i)
     end do

@@ -117,6 +117,13 @@ typedef enum nspfem_status {
    * An internal error (a caught panic); please report it.
    */
   NSPFEM_STATUS_PANIC = 13,
+  /**
+   * A checkpoint file is not an nspfem checkpoint, is truncated,
+   * corrupted, of another format version, or does not fit together (the
+   * message says which); a behaviour's library changed since it was
+   * written gives `NSPFEM_STATUS_LIBRARY`.
+   */
+  NSPFEM_STATUS_CHECKPOINT = 14,
 } nspfem_status;
 
 /**
@@ -355,6 +362,40 @@ enum nspfem_status nspfem_behaviour_parameter_default(const struct nspfem_behavi
 enum nspfem_status nspfem_behaviour_set_parameter(const struct nspfem_behaviour *behaviour,
                                                   const char *name,
                                                   double value);
+
+/**
+ * Writes the complete state of `model` to the file `path` (a NUL-terminated
+ * path): nodes, mesh, every material's state, rigid bodies and their contact
+ * state, time, step count and counters, and where each behaviour comes from
+ * (built-in name, or MFront library path, behaviour name, hypothesis and
+ * backend, with the library file's size and SHA-256 and the parameters set
+ * through `nspfem_behaviour_set_parameter`). One versioned file with a
+ * checksum; it is written to a temporary file beside `path` and renamed
+ * over it, so that a crash while writing leaves the previous file intact.
+ *
+ * `nspfem_model_load` of that file gives a model whose next steps are
+ * identical, bit for bit, to those of `model`. Fails with
+ * `NSPFEM_STATUS_INVALID_INPUT` for a behaviour that is neither built-in nor
+ * from an MFront library, `NSPFEM_STATUS_IO` when a file cannot be read or
+ * written. The model is not changed.
+ */
+enum nspfem_status nspfem_model_save(const struct nspfem_model *model, const char *path);
+
+/**
+ * Creates a model from a checkpoint written by `nspfem_model_save` (or by
+ * `nspfem run --checkpoint-every`) and writes a new handle to `*out`.
+ *
+ * Reads the whole file and checks that it is an nspfem checkpoint of the
+ * format version this library reads, complete, with a matching checksum and
+ * consistent contents (`NSPFEM_STATUS_CHECKPOINT` otherwise, the message
+ * saying which); then loads every behaviour again from where it came from
+ * and checks that an MFront library is the same file as when the
+ * checkpoint was written (size and SHA-256) and has the same variables
+ * (`NSPFEM_STATUS_CHECKPOINT` naming the material and the library
+ * otherwise). On success `*out` owns a handle to be freed with
+ * `nspfem_model_free`; on failure it is not written.
+ */
+enum nspfem_status nspfem_model_load(const char *path, struct nspfem_model **out);
 
 /**
  * Adds a rigid body named `name` whose boundary is the polyline through the

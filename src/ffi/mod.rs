@@ -32,11 +32,13 @@ pub mod panic;
 #[macro_use]
 mod macros;
 pub mod behaviour;
+pub mod checkpoint;
 pub mod contact;
 pub mod error;
 pub mod model;
 
 pub use behaviour::*;
+pub use checkpoint::*;
 pub use contact::*;
 pub use error::*;
 pub use model::*;

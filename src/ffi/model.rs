@@ -42,6 +42,11 @@ impl nspfem_model {
     pub(crate) fn inner_mut(&mut self) -> &mut Model {
         &mut self.inner
     }
+    /// A new handle owning `m`, for Rust hosts of the C API (and its
+    /// tests); free it with [`nspfem_model_free`].
+    pub fn into_raw(m: Model) -> *mut nspfem_model {
+        Box::into_raw(Box::new(nspfem_model { inner: m }))
+    }
 }
 
 fn pairs(flat: &[f64]) -> Vec<[f64; 2]> {
@@ -121,7 +126,7 @@ pub extern "C" fn nspfem_model_new(
             ));
         }
         let m = Model::new(pairs(xy), spacing, Some(alpha))?;
-        write_out!(out, Box::into_raw(Box::new(nspfem_model { inner: m })));
+        write_out!(out, nspfem_model::into_raw(m));
         Ok(())
     }}
 }
@@ -132,7 +137,8 @@ pub extern "C" fn nspfem_model_free(model: *mut nspfem_model) {
     ffi_panic_boundary! {
         if !model.is_null() {
             // SAFETY: non-null, created by `Box::into_raw` in
-            // `nspfem_model_new`; the caller gives it up (freed once).
+            // `nspfem_model::into_raw` (`nspfem_model_new`,
+            // `nspfem_model_load`); the caller gives it up (freed once).
             drop(unsafe { Box::from_raw(model) });
         }
     }

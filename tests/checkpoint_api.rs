@@ -1,0 +1,231 @@
+//! Checkpoints through the Rust and C APIs: a model saved mid-run and loaded
+//! again takes the same steps, bit for bit, as the original (contact state,
+//! settled start, an MFront behaviour with a parameter set); a changed
+//! MFront library is detected; a host-defined behaviour is refused with a
+//! message; the C entry points report failures with a status and write no
+//! out-argument.
+
+#[path = "ogs_common/mod.rs"]
+mod ogs_common;
+
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::ptr::null_mut;
+
+use nspfem::ffi::*;
+use nspfem::io::Scenario;
+use nspfem::Model;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join("nspfem-ckpt-api");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// Everything a step changes, as bits.
+fn state_bits(m: &Model) -> Vec<u64> {
+    let mut v: Vec<u64> = vec![m.time().to_bits(), m.steps(), m.dt().to_bits()];
+    for arr in [
+        m.positions(),
+        m.displacements(),
+        m.velocities(),
+        m.accelerations_now(),
+    ] {
+        v.extend(arr.iter().flatten().map(|x| x.to_bits()));
+    }
+    for j in 0..m.n_nodes() {
+        v.extend(m.stress(j).iter().map(|x| x.to_bits()));
+        v.extend(m.strain(j).iter().map(|x| x.to_bits()));
+    }
+    for g in m.materials() {
+        for i in 0..g.nodes().len() {
+            v.extend(g.internal_state(i).iter().map(|x| x.to_bits()));
+        }
+    }
+    for k in 0..m.rigid_bodies().bodies().len() {
+        let r = m.rigid_body_reaction(k).unwrap();
+        v.extend(r.force.iter().map(|x| x.to_bits()));
+        v.extend([
+            r.normal.to_bits(),
+            r.tangential.to_bits(),
+            r.contacts as u64,
+        ]);
+    }
+    v.extend(m.mesh().triangles().iter().flatten().map(|&t| t as u64));
+    v.push(m.internal_work().to_bits());
+    v
+}
+
+/// Steps `m` and its checkpointed copy `n` steps each and compares them.
+fn assert_same_future(m: &mut Model, path: &Path, n: usize) {
+    m.save(path).unwrap();
+    let mut c = Model::load(path).unwrap();
+    assert_eq!(
+        state_bits(m),
+        state_bits(&c),
+        "the loaded model differs before stepping"
+    );
+    for k in 0..n {
+        m.step().unwrap();
+        c.step().unwrap();
+        assert!(
+            state_bits(m) == state_bits(&c),
+            "step {k} after the load differs"
+        );
+    }
+}
+
+#[test]
+fn rolling_cylinder_with_contact_continues_bit_for_bit() {
+    let s = Scenario::load(Path::new("examples/rolling_stick.toml")).unwrap();
+    let mut m = s.build().unwrap();
+    for _ in 0..300 {
+        m.step().unwrap();
+    }
+    let r = m.rigid_body_reaction(0).unwrap();
+    assert!(r.contacts > 0, "the cylinder should be in contact");
+    assert_same_future(&mut m, &tmp("rolling.nspfem"), 300);
+}
+
+#[test]
+fn mfront_behaviour_is_reloaded_and_a_changed_library_is_refused() {
+    let Some(lib) = ogs_common::ogs_lib() else {
+        return;
+    };
+    let copy = tmp("libcopy.so");
+    std::fs::copy(&lib, &copy).unwrap();
+    let mut s = Scenario::load(Path::new("examples/column_collapse.toml")).unwrap();
+    s.materials[0].library = Some(copy.display().to_string());
+    let mut m = s.build().unwrap();
+    let b = m.materials()[0].behaviour().clone();
+    let p = b.info().parameters[0].name.clone();
+    let default = b.info().parameters[0].default;
+    b.set_parameter(&p, default).unwrap();
+    for _ in 0..100 {
+        m.step().unwrap();
+    }
+    let ck = tmp("column.nspfem");
+    assert_same_future(&mut m, &ck, 100);
+    let reloaded = Model::load(&ck).unwrap();
+    assert_eq!(
+        reloaded.materials()[0].behaviour().parameter_values(),
+        vec![(p.clone(), default)]
+    );
+    // The same library path, one byte longer (replaced by a new file, as a
+    // rebuild does; writing into a loaded library would corrupt the running
+    // code): refused, naming what changed.
+    m.save(&ck).unwrap();
+    let mut bytes = std::fs::read(&copy).unwrap();
+    bytes.push(0);
+    let new = tmp("libcopy.so.new");
+    std::fs::write(&new, &bytes).unwrap();
+    std::fs::rename(&new, &copy).unwrap();
+    let e = Model::load(&ck).unwrap_err().to_string();
+    assert!(
+        e.contains("changed since the checkpoint was written"),
+        "{e}"
+    );
+    assert!(e.contains("material `sand`"), "{e}");
+    println!("changed library: {e}");
+}
+
+#[test]
+fn c_api_saves_and_loads_and_reports_failures() {
+    let s = Scenario::load(Path::new("examples/vibration.toml")).unwrap();
+    let mut m = s.build().unwrap();
+    for _ in 0..50 {
+        m.step().unwrap();
+    }
+    let expected = {
+        let mut c = m.clone();
+        for _ in 0..50 {
+            c.step().unwrap();
+        }
+        state_bits(&c)
+    };
+    let model = nspfem_model::into_raw(m);
+    let path = tmp("c_api.nspfem");
+    let cpath = CString::new(path.display().to_string()).unwrap();
+    assert_eq!(nspfem_model_save(model, cpath.as_ptr()), nspfem_status::Ok);
+    let mut loaded = null_mut();
+    assert_eq!(
+        nspfem_model_load(cpath.as_ptr(), &mut loaded),
+        nspfem_status::Ok
+    );
+    assert!(!loaded.is_null());
+    for _ in 0..50 {
+        assert_eq!(nspfem_model_step(loaded, null_mut()), nspfem_status::Ok);
+    }
+    // SAFETY: `loaded` is a live handle written by nspfem_model_load.
+    let c = unsafe { &*loaded }.model();
+    assert!(
+        state_bits(c) == expected,
+        "the C-loaded model takes other steps"
+    );
+    // Failures: NULL path, a missing file, a damaged file; `out` untouched.
+    let mut out = 0x1 as *mut nspfem_model;
+    assert_eq!(
+        nspfem_model_load(std::ptr::null(), &mut out),
+        nspfem_status::NullArgument
+    );
+    let missing = CString::new("/nonexistent/x.nspfem").unwrap();
+    assert_eq!(
+        nspfem_model_load(missing.as_ptr(), &mut out),
+        nspfem_status::Io
+    );
+    let bad = tmp("bad.nspfem");
+    std::fs::write(&bad, b"nspfem-ckpt\0\0\0\0\0short").unwrap();
+    let cbad = CString::new(bad.display().to_string()).unwrap();
+    assert_eq!(
+        nspfem_model_load(cbad.as_ptr(), &mut out),
+        nspfem_status::Checkpoint
+    );
+    assert_eq!(out, 0x1 as *mut nspfem_model, "out was written on failure");
+    assert_eq!(
+        nspfem_model_save(model, missing.as_ptr()),
+        nspfem_status::Io,
+        "saving into a missing folder"
+    );
+    nspfem_model_free(model);
+    nspfem_model_free(loaded);
+}
+
+#[test]
+fn a_behaviour_the_checkpoint_cannot_reload_is_refused() {
+    use nspfem::material::{
+        Behaviour, BehaviourInfo, PointFailure, Points, Tangent, WaveSpeedSource,
+    };
+    use std::sync::Arc;
+    #[derive(Debug)]
+    struct Host(BehaviourInfo);
+    impl Behaviour for Host {
+        fn info(&self) -> &BehaviourInfo {
+            &self.0
+        }
+        fn integrate(&self, _: f64, _: Tangent, _: Points<'_>) -> Result<(), PointFailure> {
+            Ok(())
+        }
+        fn wave_speed(&self, _: &[f64], _: f64) -> Option<(f64, WaveSpeedSource)> {
+            Some((100.0, WaveSpeedSource::User))
+        }
+    }
+    let elastic = nspfem::material::builtin::builtin("elastic").unwrap();
+    let mut info = elastic.info().clone();
+    info.name = "host_law".into();
+    info.material_properties.clear();
+    let x: Vec<[f64; 2]> = (0..9).map(|k| [(k % 3) as f64, (k / 3) as f64]).collect();
+    let mut m = Model::new(x, 1.0, None).unwrap();
+    m.add_material(
+        "m",
+        Arc::new(Host(info)),
+        1000.0,
+        &(0..9).collect::<Vec<_>>(),
+        &[],
+    )
+    .unwrap();
+    let e = m.save(&tmp("host.nspfem")).unwrap_err().to_string();
+    assert!(
+        e.contains("host_law") && e.contains("could not load it again"),
+        "{e}"
+    );
+}
