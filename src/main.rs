@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
+mod behaviours;
 mod bench;
 
 #[derive(Parser)]
@@ -49,6 +50,18 @@ enum Command {
         /// Continue the run saved in this checkpoint (same scenario file).
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
+    },
+    /// List the MFront behaviours of a generic-interface library, or describe
+    /// one (TFEL version, kinematics, hypotheses, material properties in
+    /// order, state variables, parameters) with a [[materials]] block.
+    Behaviours {
+        /// The shared library (e.g. src/libBehaviour.so of `mfront --obuild`).
+        library: PathBuf,
+        /// A behaviour of the library to describe.
+        behaviour: Option<String>,
+        /// Modelling hypothesis to describe it for.
+        #[arg(long, default_value = "PlaneStrain")]
+        hypothesis: String,
     },
     /// Time one step, split by phase, on an elastic block of each size.
     Bench {
@@ -99,6 +112,11 @@ fn main() -> ExitCode {
                 Err(e) => Err(e),
             }
         }
+        Command::Behaviours {
+            library,
+            behaviour,
+            hypothesis,
+        } => behaviours::behaviours(&library, behaviour.as_deref(), &hypothesis),
         Command::Bench { sizes, steps, json } => bench::bench(&sizes, steps, json.as_deref()),
     };
     match r {

@@ -114,13 +114,23 @@ pub fn font_available() -> bool {
     })
 }
 
-/// Plots `y` against `x` into a PNG at `path`.
+/// A published value on a plot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mark {
+    /// Marked points `(x, y)`, with a legend label.
+    Points(String, Vec<(f64, f64)>),
+    /// A level `y` (dashed horizontal line), with a legend label.
+    Level(String, f64),
+}
+
+/// Plots `y` against `x` into a PNG at `path`, with published values `marks`.
 pub fn plot_xy(
     path: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[(&str, &[(f64, f64)])],
+    marks: &[Mark],
 ) -> Result<()> {
     if !font_available() {
         return Err(Error::Output {
@@ -143,6 +153,22 @@ pub fn plot_xy(
                 x1 = x1.max(x);
                 y0 = y0.min(y);
                 y1 = y1.max(y);
+            }
+        }
+    }
+    for m in marks {
+        match m {
+            Mark::Points(_, p) => {
+                for &(x, y) in p {
+                    x0 = x0.min(x);
+                    x1 = x1.max(x);
+                    y0 = y0.min(y);
+                    y1 = y1.max(y);
+                }
+            }
+            Mark::Level(_, y) => {
+                y0 = y0.min(*y);
+                y1 = y1.max(*y);
             }
         }
     }
@@ -183,7 +209,40 @@ pub fn plot_xy(
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    if series.len() > 1 {
+    for (k, m) in marks.iter().enumerate() {
+        let color = Palette99::pick(series.len() + k).to_rgba();
+        match m {
+            Mark::Points(label, p) => {
+                chart
+                    .draw_series(
+                        p.iter()
+                            .map(|&(x, y)| Cross::new((x, y), 8, color.stroke_width(3))),
+                    )
+                    .map_err(|e| err(e.to_string()))?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Cross::new((x + 10, y), 6, color.stroke_width(3)));
+            }
+            Mark::Level(label, level) => {
+                // Dashes of 1/60 of the x range.
+                let d = (x1 - x0) / 60.0;
+                let dashes = (0..30).map(|i| {
+                    let a = x0 + 2.0 * i as f64 * d;
+                    PathElement::new(
+                        vec![(a, *level), ((a + d).min(x1), *level)],
+                        color.stroke_width(2),
+                    )
+                });
+                chart
+                    .draw_series(dashes)
+                    .map_err(|e| err(e.to_string()))?
+                    .label(format!("{label}: {level}"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+        }
+    }
+    if series.len() + marks.len() > 1 {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.8))
@@ -198,11 +257,13 @@ pub fn plot_xy(
 
 /// Writes one PNG per history column (against `t`) into `dir`, as
 /// `plot_<column>.png`; reference columns named `<c>_ref` are drawn with
-/// their column. Returns the files written.
+/// their column (as "analytic"), and `marks(column)` gives the published
+/// values to draw. Returns the files written.
 pub fn plot_history(
     h: &History,
     dir: &Path,
     units: &dyn Fn(&str) -> String,
+    marks: &dyn Fn(&str) -> Vec<Mark>,
 ) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for c in h.columns() {
@@ -214,9 +275,16 @@ pub fn plot_history(
         let path = dir.join(format!("plot_{c}.png"));
         let mut series: Vec<(&str, &[(f64, f64)])> = vec![("nspfem", &s)];
         if let Some(r) = &r {
-            series.push(("reference", r));
+            series.push(("analytic", r));
         }
-        plot_xy(&path, c, "t (s)", &format!("{c} {}", units(c)), &series)?;
+        plot_xy(
+            &path,
+            c,
+            "t (s)",
+            &format!("{c} {}", units(c)),
+            &series,
+            &marks(c),
+        )?;
         out.push(path);
     }
     Ok(out)

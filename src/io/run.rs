@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Map, Value};
 
-use super::history::{plot_history, History};
+use super::history::{plot_history, History, Mark};
 use super::scenario::{AnalysisSpec, Expression, ProbeSpec, Scenario};
 use super::vtk::VtkSeries;
 use crate::error::{Error, Result};
@@ -316,6 +316,24 @@ fn check_plastic_strain(s: &Scenario, m: &Model, nodes: &[usize], what: &str) ->
                 .join(", ")
         ),
     })
+}
+
+/// The `[[published]]` values of probe `column`: all of them on its time
+/// plot; on an x–y plot (`xy`) the levels only, since points are given
+/// against time.
+fn published_marks(s: &Scenario, column: &str, xy: bool) -> Vec<Mark> {
+    s.published
+        .iter()
+        .filter(|p| p.probe == column)
+        .filter_map(|p| match (&p.points, p.value) {
+            (_, Some(v)) => Some(Mark::Level(p.label.clone(), v)),
+            (Some(pts), None) if !xy => Some(Mark::Points(
+                p.label.clone(),
+                pts.iter().map(|q| (q[0], q[1])).collect(),
+            )),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Copies the frames of `entries` from the folder of checkpoint `ck` into
@@ -702,7 +720,9 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     let mut plots = Vec::new();
     let mut plot_note = Value::Null;
     if !opts.no_plots {
-        match plot_history(&history, out_dir, &|c: &str| column_unit(s, c)) {
+        match plot_history(&history, out_dir, &|c: &str| column_unit(s, c), &|c| {
+            published_marks(s, c, false)
+        }) {
             Ok(p) => plots = p,
             Err(e) => plot_note = Value::String(format!("plots skipped: {e}")),
         }
@@ -843,6 +863,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                 &format!("{displacement} {}", column_unit(s, displacement)),
                 &format!("{resistance} {}", column_unit(s, resistance)),
                 &[("nspfem", &curve)],
+                &published_marks(s, resistance, true),
             ) {
                 Ok(()) => plots.push(path),
                 Err(e) => plot_note = Value::String(format!("plots skipped: {e}")),
@@ -882,6 +903,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "internal_work": model.internal_work(),
         "phase_seconds": phases,
         "outputs": vtk.len(),
+        "vtk_write_seconds": vtk.write_seconds(),
+        "vtk_bytes": vtk.bytes_written(),
         "plots": plots.iter().map(|p| p.file_name().map(|f| f.to_string_lossy().to_string())).collect::<Vec<_>>(),
         "plot_note": plot_note,
         "figures": figures,

@@ -22,6 +22,7 @@
 //!             stress = { type = "geostatic", k0 = 0.6, surface = [[x, y], ...] }
 //! [[probes]]  name, nodes = "set", quantity = "ux"|..., reduce = "mean"|"min"|"max"|"sum"
 //! [reference] probe_name = "expr(t)"   # analytic reference, plotted and compared
+//! [[published]] probe, label, points = [[x, y], ...] or value = y   # literature values on the plots
 //! ```
 
 use std::collections::BTreeMap;
@@ -72,6 +73,9 @@ pub struct Scenario {
     /// Analytic references of probes, as expressions of `t`.
     #[serde(default)]
     pub reference: BTreeMap<String, String>,
+    /// Published values drawn on the plots of probes.
+    #[serde(default)]
+    pub published: Vec<PublishedSpec>,
     /// Rigid boundaries (contact with friction).
     #[serde(default)]
     pub rigid_bodies: Vec<RigidBodySpec>,
@@ -228,6 +232,24 @@ pub struct RigidBodySpec {
     /// Velocity table `[[t, vx, vy], ...]` (s, m/s), linear in between.
     #[serde(default)]
     pub velocity_table: Option<Vec<[f64; 3]>>,
+}
+
+/// One `[[published]]` entry: a value from the literature drawn on the
+/// plots of a probe, as marked points or as a level.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PublishedSpec {
+    /// The probe whose plots show it (against `t`, and for a pull-out also
+    /// the resistance–displacement plot when it is the resistance).
+    pub probe: String,
+    /// Legend text, e.g. "Guo & Yang 2021".
+    pub label: String,
+    /// Points `[t, y]` (s, the probe's unit), marked on the probe's time plot.
+    #[serde(default)]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// A level of the probe, drawn as a dashed horizontal line.
+    #[serde(default)]
+    pub value: Option<f64>,
 }
 
 /// `[output]`.
@@ -619,6 +641,21 @@ impl Scenario {
 
     fn check(&self) -> Result<()> {
         self.vtk_precision()?;
+        for (k, p) in self.published.iter().enumerate() {
+            let at = format!("published[{k}] (`{}`)", p.label);
+            if !self.probes.iter().any(|q| q.name == p.probe) {
+                return Err(self.err(format!("{at}: no probe named `{}`", p.probe)));
+            }
+            let finite = |v: &f64| v.is_finite();
+            match (&p.points, p.value) {
+                (Some(pts), None) if !pts.is_empty() && pts.iter().flatten().all(finite) => {}
+                (None, Some(v)) if v.is_finite() => {}
+                (Some(_), Some(_)) | (None, None) => {
+                    return Err(self.err(format!("{at}: give `points` or `value`, one of them")))
+                }
+                _ => return Err(self.err(format!("{at}: values must be finite numbers"))),
+            }
+        }
         if !(self.mesh.spacing.is_finite() && self.mesh.spacing > 0.0) {
             return Err(self.err(format!(
                 "mesh.spacing = {} must be a positive length in m",

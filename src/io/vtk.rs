@@ -41,6 +41,10 @@ pub struct VtkSeries {
     dir: PathBuf,
     precision: Precision,
     entries: Vec<(f64, String)>,
+    /// Wall time spent writing, s.
+    write_seconds: f64,
+    /// Bytes written in `.vtu` files.
+    bytes: u64,
 }
 
 /// Floating-point type of the points and point-data arrays (the time value
@@ -289,6 +293,8 @@ impl VtkSeries {
             dir: dir.to_path_buf(),
             precision,
             entries,
+            write_seconds: 0.0,
+            bytes: 0,
         }
     }
 
@@ -302,9 +308,13 @@ impl VtkSeries {
     pub fn write(&mut self, model: &Model) -> Result<PathBuf> {
         let name = format!("step_{:05}.vtu", self.entries.len());
         let path = self.dir.join(&name);
-        std::fs::write(&path, vtu_file(model, self.precision)).map_err(|e| Error::io(&path, e))?;
+        let t0 = std::time::Instant::now();
+        let file = vtu_file(model, self.precision);
+        std::fs::write(&path, &file).map_err(|e| Error::io(&path, e))?;
         self.entries.push((model.time(), name));
         self.write_pvd()?;
+        self.write_seconds += t0.elapsed().as_secs_f64();
+        self.bytes += file.len() as u64;
         Ok(path)
     }
 
@@ -323,6 +333,17 @@ impl VtkSeries {
         s.push_str("  </Collection>\n</VTKFile>\n");
         let path = self.dir.join("result.pvd");
         std::fs::write(&path, s).map_err(|e| Error::io(path, e))
+    }
+
+    /// Wall time spent writing the frames and the collection in this
+    /// session, s.
+    pub fn write_seconds(&self) -> f64 {
+        self.write_seconds
+    }
+
+    /// Bytes of the `.vtu` files written in this session.
+    pub fn bytes_written(&self) -> u64 {
+        self.bytes
     }
 
     /// Number of files written.
