@@ -16,11 +16,14 @@
 #   SOURCES <files...>       .mfront files (relative to the current source
 #                            directory or absolute); all go into one library.
 #   LIBRARY_NAME <name>      the library MFront writes, lib<name>.so; MFront's
-#                            default is `Behaviour` (give the value of
-#                            `@Library` if the sources set one).
+#                            default is `Behaviour`. Sources that set
+#                            `@Library Soil;` make the generic interface write
+#                            libSoil-generic.so: give `Soil-generic` then.
 #   OUTPUT_DIRECTORY <dir>   where mfront runs (default:
-#                            ${CMAKE_CURRENT_BINARY_DIR}/<target>-mfront);
-#                            the library is <dir>/src/lib<name>.so.
+#                            ${CMAKE_CURRENT_BINARY_DIR}/<target>-mfront; a
+#                            relative path is relative to
+#                            ${CMAKE_CURRENT_BINARY_DIR}); the library is
+#                            <dir>/src/lib<name>.so.
 #
 # The plain command line it runs is:
 #
@@ -28,7 +31,9 @@
 #
 # which generates the C++ sources in ./include and ./src and builds
 # ./src/libBehaviour.so. The executable is found as `mfront` on PATH or
-# given with -DNSPFEM_MFRONT_EXECUTABLE=/path/to/mfront.
+# given with -DNSPFEM_MFRONT_EXECUTABLE=/path/to/mfront; the command runs with
+# that executable's folder first on PATH, since the Makefile mfront generates
+# calls `tfel-config` from there.
 
 include_guard(GLOBAL)
 
@@ -47,6 +52,8 @@ function(nspfem_add_mfront_library target)
   if(NOT ARG_OUTPUT_DIRECTORY)
     set(ARG_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/${target}-mfront")
   endif()
+  get_filename_component(ARG_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIRECTORY}" ABSOLUTE
+    BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 
   find_program(NSPFEM_MFRONT_EXECUTABLE mfront
     DOC "MFront code generator (TFEL), used by nspfem_add_mfront_library")
@@ -68,9 +75,11 @@ function(nspfem_add_mfront_library target)
   set(library
     "${ARG_OUTPUT_DIRECTORY}/src/${CMAKE_SHARED_LIBRARY_PREFIX}${ARG_LIBRARY_NAME}${CMAKE_SHARED_LIBRARY_SUFFIX}")
   file(MAKE_DIRECTORY "${ARG_OUTPUT_DIRECTORY}")
+  get_filename_component(mfront_bin "${NSPFEM_MFRONT_EXECUTABLE}" DIRECTORY)
   add_custom_command(
     OUTPUT "${library}"
-    COMMAND "${NSPFEM_MFRONT_EXECUTABLE}" --obuild --interface=generic ${sources}
+    COMMAND ${CMAKE_COMMAND} -E env "PATH=${mfront_bin}:$ENV{PATH}"
+            "${NSPFEM_MFRONT_EXECUTABLE}" --obuild --interface=generic ${sources}
     WORKING_DIRECTORY "${ARG_OUTPUT_DIRECTORY}"
     DEPENDS ${sources}
     COMMENT "mfront --obuild --interface=generic: ${target} (${ARG_LIBRARY_NAME})"

@@ -134,7 +134,14 @@ fn fortran_host_built_with_pkg_config_matches_rust_api() {
         .args(pkg_config(&prefix, &["--libs"]))
         .arg("-o")
         .arg(&exe));
-    let o = run(Command::new(&exe).env("LD_LIBRARY_PATH", prefix.join("lib")));
+    // Prepend, not replace: a library built with the `mgis` feature needs
+    // MGIS's (and an MGIS built with TFEL support, TFEL's) libraries too.
+    let mut ld = std::ffi::OsString::from(prefix.join("lib"));
+    if let Some(old) = std::env::var_os("LD_LIBRARY_PATH") {
+        ld.push(":");
+        ld.push(old);
+    }
+    let o = run(Command::new(&exe).env("LD_LIBRARY_PATH", ld));
     let d = max_diff(&parse_history(&o.stdout), &rust_elastic_history(4.0));
     println!("Fortran (pkg-config) vs Rust: max |diff| = {d:e}");
     assert!(d <= 1e-12, "Fortran and Rust differ by {d}");

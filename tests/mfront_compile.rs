@@ -29,6 +29,12 @@ fn sources() -> Vec<PathBuf> {
     .collect()
 }
 
+/// Whether the environment variable `var` asks for a test to fail rather
+/// than skip when its tool is missing.
+fn required(var: &str) -> bool {
+    std::env::var(var).is_ok_and(|v| !v.is_empty() && v != "0")
+}
+
 fn on_path(tool: &str) -> bool {
     Command::new(tool).arg("--version").output().is_ok()
 }
@@ -72,6 +78,10 @@ fn our_mfront_sources_compile_load_and_run() {
         assert!(s.is_file(), "{} is missing", s.display());
     }
     if !on_path("mfront") {
+        assert!(
+            !required("NSPFEM_REQUIRE_MFRONT"),
+            "NSPFEM_REQUIRE_MFRONT is set but mfront is not on PATH"
+        );
         println!("skipped: mfront not on PATH (install TFEL/MFront to compile mfront/*.mfront)");
         return;
     }
@@ -164,7 +174,61 @@ fn our_mfront_sources_compile_load_and_run() {
     let u_builtin = short_run(builtin("elastic").unwrap(), &el_props);
     println!("IsotropicElasticity: top settles {u_mf:.6e} m (built-in elastic {u_builtin:.6e} m)");
     assert!((u_mf - u_builtin).abs() <= 1e-10);
+    slope_matches_the_builtin_law(&lib);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The slope (coarse CI node set, h = 0.25 m) to t = 1 s with the compiled
+/// `MisesVocePlasticity` (`examples/slope_mfront.toml`) and with the
+/// built-in `mises_voce` (`examples/slope.toml`): the same history to 1e-8
+/// relative of each column's scale.
+fn slope_matches_the_builtin_law(lib: &Path) {
+    use nspfem::io::{run_scenario, RunOptions, Scenario};
+    let run = |file: &str| {
+        let mut s = Scenario::load(&root().join("examples").join(file)).unwrap();
+        s.mesh.spacing = 0.25;
+        s.output.snapshots.clear();
+        if s.materials[0].library.is_some() {
+            s.materials[0].library = Some(lib.display().to_string());
+        }
+        let out = std::env::temp_dir().join(format!("nspfem-mfront-slope-{file}"));
+        let opts = RunOptions {
+            end_time: Some(1.0),
+            no_vtk: true,
+            no_plots: true,
+            ..Default::default()
+        };
+        run_scenario(&s, &out, &opts).unwrap()
+    };
+    let (a, b) = (run("slope.toml"), run("slope_mfront.toml"));
+    assert_eq!(a.history.columns(), b.history.columns());
+    assert_eq!(a.model.steps(), b.model.steps(), "step counts differ");
+    let mut worst: f64 = 0.0;
+    for (k, c) in a.history.columns().iter().enumerate() {
+        let scale = a
+            .history
+            .rows()
+            .iter()
+            .map(|r| r[k + 1].abs())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        for (ra, rb) in a.history.rows().iter().zip(b.history.rows()) {
+            let d = (ra[k + 1] - rb[k + 1]).abs() / scale;
+            worst = worst.max(d);
+            assert!(
+                d <= 1e-8,
+                "{c} at t = {}: {} vs {} ({d:e})",
+                ra[0],
+                ra[k + 1],
+                rb[k + 1]
+            );
+        }
+    }
+    println!(
+        "slope to 1 s, compiled MisesVocePlasticity vs built-in mises_voce: {} steps each, \
+         largest difference {worst:.2e} of a column's scale",
+        a.model.steps()
+    );
 }
 
 #[test]
