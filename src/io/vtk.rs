@@ -2,13 +2,20 @@
 //! `result.pvd` collection with the time values, for ParaView.
 //!
 //! The files are VTK XML format 1.0, binary, zlib-compressed
-//! (`compressor="vtkZLibDataCompressor"`, `header_type="UInt64"`), each data
-//! array inline and base64-encoded, as VTK's own writer does with
-//! `SetDataModeToBinary()`. The layout of a compressed array is VTK's: a
-//! header of `3 + nblocks` `UInt64` (number of blocks, uncompressed block
-//! size, uncompressed size of a partial last block or 0, then the compressed
-//! size of each block), base64-encoded on its own, followed by the
-//! zlib-compressed blocks, base64-encoded together.
+//! (`compressor="vtkZLibDataCompressor"`, `header_type="UInt64"`), every data
+//! array in the `AppendedData` section with `encoding="raw"`, as VTK's own
+//! writer does in its default (appended) mode without base64. The layout of
+//! a compressed array is VTK's: a header of `3 + nblocks` `UInt64` (number of
+//! blocks, uncompressed block size, uncompressed size of a partial last block
+//! or 0, then the compressed size of each block), followed by the
+//! zlib-compressed blocks of 32 KiB; each `DataArray` gives its `offset` from
+//! the byte after the `_` that opens the appended data. The arrays are
+//! compressed in parallel (rayon), level 6.
+//!
+//! Points and point data are `Float32` ([`Precision::Float32`], the default)
+//! or `Float64`; the time is always `Float64`. The cells are the kept
+//! triangles, each listed from its smallest node (orientation kept), in the
+//! order of that node: the order the file is smallest in.
 //!
 //! Point data (units SI): `displacement`, `velocity`, `acceleration` (3
 //! components, z = 0), `stress` (Pa) and `strain` as VTK symmetric tensors of
@@ -17,8 +24,8 @@
 //! `equivalent_plastic_strain` where a behaviour has one (NaN at nodes whose
 //! behaviour has none), `material` (group index, Int32), `boundary` (UInt8,
 //! 1 on the free surface), `mass` (kg/m) and `smoothing_area` (m²). The cells
-//! are the kept triangles (VTK type 5). The field data `TimeValue` holds the
-//! time (s), which ParaView shows for a single file as well.
+//! are VTK type 5 (triangle). The field data `TimeValue` holds the time (s),
+//! which ParaView shows for a single file as well.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
