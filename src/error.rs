@@ -11,16 +11,16 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An input value is out of its valid range or inconsistent.
-    #[error("invalid input: {what}")]
+    #[error("{what}")]
     InvalidInput {
         /// What is wrong, naming the offending value.
         what: String,
     },
 
     /// An array has the wrong length.
-    #[error("array `{name}` has length {found}, expected {expected}")]
+    #[error("{name} has length {found}, expected {expected}")]
     Length {
-        /// The array's name.
+        /// What the array is, with its name quoted (e.g. "array `xy`").
         name: String,
         /// The length required.
         expected: usize,
@@ -142,6 +142,17 @@ pub enum Error {
     },
 }
 
+/// A number for a message: as Rust prints it when that is short (`0.12`,
+/// `250`), in exponent notation otherwise (`1e-300`, not 300 zeros).
+pub fn num(v: f64) -> String {
+    let plain = format!("{v}");
+    if v == 0.0 || !v.is_finite() || ((1e-4..1e9).contains(&v.abs()) && plain.len() <= 12) {
+        plain
+    } else {
+        format!("{v:e}")
+    }
+}
+
 impl Error {
     /// Shorthand for [`Error::InvalidInput`].
     pub fn invalid(what: impl Into<String>) -> Self {
@@ -157,13 +168,13 @@ impl Error {
     }
 }
 
-/// Checks that an array has the expected length.
+/// Checks that the array named `name` has the expected length.
 pub fn check_len(name: &str, found: usize, expected: usize) -> Result<()> {
     if found == expected {
         Ok(())
     } else {
         Err(Error::Length {
-            name: name.to_string(),
+            name: format!("array `{name}`"),
             expected,
             found,
         })

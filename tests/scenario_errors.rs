@@ -187,3 +187,85 @@ fn probe_of_an_unknown_material_is_named() {
         &["probes `c`", "not both"],
     );
 }
+
+#[test]
+fn a_spacing_too_small_for_memory_is_refused_not_a_panic() {
+    for (name, sp, needle) in [
+        (
+            "tiny_spacing",
+            "1e-9",
+            "spacing 1e-9 m would need about 2.0e18 nodes",
+        ),
+        (
+            "tinier_spacing",
+            "1e-300",
+            "spacing 1e-300 m would need more than 1e308 nodes",
+        ),
+    ] {
+        let text = GOOD.replace("spacing = 0.5", &format!("spacing = {sp}"));
+        let (ok, err) = run(name, &text);
+        assert!(!ok, "{name}: expected a failure");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(
+            err.contains(needle) && err.contains("increase the spacing"),
+            "{name}: {err}"
+        );
+    }
+    let poly = GOOD.replace(
+        "type = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]",
+        "type = \"polygon\"\npoints = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]",
+    );
+    let (ok, err) = run(
+        "tiny_polygon",
+        &poly.replace("spacing = 0.5", "spacing = 1e-8"),
+    );
+    assert!(
+        !ok && err.contains("the polygon at spacing 1e-8 m would need"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_self_intersecting_polygon_is_refused() {
+    let text = GOOD.replace(
+        "type = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]",
+        "type = \"polygon\"\npoints = [[0.0, 0.0], [25.0, 5.0], [25.0, 0.0], [0.0, 6.0]]",
+    );
+    assert_fails(
+        "bow_tie",
+        &text,
+        &["the polygon is not simple", "edge 0", "crosses its edge 2"],
+    );
+    // A simple polygon with collinear successive edges is accepted.
+    let ok = GOOD.replace(
+        "type = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]",
+        "type = \"polygon\"\npoints = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]",
+    );
+    let (good, err) = run("collinear_edges", &ok);
+    assert!(good, "{err}");
+}
+
+#[test]
+fn a_malformed_gmsh_file_is_named_as_such() {
+    let dir = std::env::temp_dir().join("nspfem-test-scenarios");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("bad.msh"),
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\ngarbage\n",
+    )
+    .unwrap();
+    let text = GOOD.replace(
+        "type = \"rectangle\"\norigin = [0.0, 0.0]\nsize = [2.0, 1.0]",
+        "type = \"gmsh\"\nfile = \"bad.msh\"",
+    );
+    let (ok, err) = run("bad_msh", &text);
+    assert!(!ok, "expected a failure");
+    assert!(
+        err.contains("gmsh file `") && err.contains("bad.msh`: "),
+        "{err}"
+    );
+    assert!(
+        !err.contains("scenario `") || err.contains(".toml`"),
+        "{err}"
+    );
+}

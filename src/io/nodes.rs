@@ -3,7 +3,30 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
+
+/// The most nodes the generator makes for one geometry (about 20 GB of
+/// model at 1 KB per node): a smaller spacing is refused before anything is
+/// allocated.
+pub const MAX_GENERATED_NODES: f64 = 2e7;
+
+/// Refuses a geometry that would need about `estimate` nodes at spacing `h`
+/// when that is more than [`MAX_GENERATED_NODES`].
+fn check_count(estimate: f64, h: f64, what: &str) -> Result<()> {
+    if estimate.is_finite() && estimate <= MAX_GENERATED_NODES {
+        return Ok(());
+    }
+    let about = if estimate.is_finite() {
+        format!("about {estimate:.1e}")
+    } else {
+        "more than 1e308".into()
+    };
+    Err(Error::invalid(format!(
+        "{what} at spacing {} m would need {about} nodes, more than the generator's \
+         {MAX_GENERATED_NODES:.0e}; increase the spacing",
+        num(h)
+    )))
+}
 
 /// Lattice of the interior nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -31,6 +54,11 @@ pub fn rectangle(
             "rectangle size {size:?} must be positive"
         )));
     }
+    check_count(
+        (size[0] / h + 2.0) * (size[1] / h + 2.0),
+        h,
+        &format!("the rectangle {} m × {} m", num(size[0]), num(size[1])),
+    )?;
     match lattice {
         Lattice::Square => {
             let nx = ((size[0] / h).round() as usize).max(1);
@@ -88,6 +116,34 @@ pub fn polygon(points: &[[f64; 2]], h: f64, lattice: Lattice) -> Result<Vec<[f64
             "the polygon {points:?} has zero area (collinear vertices)"
         )));
     }
+    if let Some((i, j)) = self_intersection(points) {
+        return Err(Error::invalid(format!(
+            "the polygon is not simple: its edge {i} ({:?} to {:?}) crosses its edge {j} \
+             ({:?} to {:?}); give the vertices in order around the domain",
+            points[i],
+            points[(i + 1) % n],
+            points[j],
+            points[(j + 1) % n]
+        )));
+    }
+    let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in points {
+        xmin = xmin.min(p[0]);
+        xmax = xmax.max(p[0]);
+        ymin = ymin.min(p[1]);
+        ymax = ymax.max(p[1]);
+    }
+    let perimeter: f64 = (0..n)
+        .map(|k| {
+            let (a, b) = (points[k], points[(k + 1) % n]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+        })
+        .sum();
+    check_count(
+        perimeter / h + n as f64 + ((xmax - xmin) / h + 2.0) * ((ymax - ymin) / h + 2.0),
+        h,
+        "the polygon",
+    )?;
     let mut out = Vec::new();
     for k in 0..n {
         let (a, b) = (points[k], points[(k + 1) % n]);
@@ -103,13 +159,6 @@ pub fn polygon(points: &[[f64; 2]], h: f64, lattice: Lattice) -> Result<Vec<[f64
             let t = i as f64 / m as f64;
             out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
         }
-    }
-    let (mut xmin, mut xmax, mut ymin, mut ymax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for p in points {
-        xmin = xmin.min(p[0]);
-        xmax = xmax.max(p[0]);
-        ymin = ymin.min(p[1]);
-        ymax = ymax.max(p[1]);
     }
     let (dx, dy, shift) = match lattice {
         Lattice::Square => (h, h, 0.0),
@@ -137,9 +186,53 @@ fn check_spacing(h: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid(format!(
-            "spacing must be a positive number of metres, got {h}"
+            "spacing must be a positive number of metres, got {}",
+            num(h)
         )))
     }
+}
+
+/// Two edges `(i, j)` of the closed polygon that cross or touch, other than
+/// neighbours at their shared vertex; `None` for a simple polygon.
+fn self_intersection(poly: &[[f64; 2]]) -> Option<(usize, usize)> {
+    let n = poly.len();
+    let orient = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    };
+    let on = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| {
+        p[0] >= a[0].min(b[0])
+            && p[0] <= a[0].max(b[0])
+            && p[1] >= a[1].min(b[1])
+            && p[1] <= a[1].max(b[1])
+    };
+    let cross = |a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]| {
+        let (o1, o2, o3, o4) = (
+            orient(a, b, c),
+            orient(a, b, d),
+            orient(c, d, a),
+            orient(c, d, b),
+        );
+        if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+            return true;
+        }
+        (o1 == 0.0 && on(a, b, c))
+            || (o2 == 0.0 && on(a, b, d))
+            || (o3 == 0.0 && on(c, d, a))
+            || (o4 == 0.0 && on(c, d, b))
+    };
+    for i in 0..n {
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue; // neighbours through vertex 0
+            }
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let (c, d) = (poly[j], poly[(j + 1) % n]);
+            if cross(a, b, c, d) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
 }
 
 /// Point-in-polygon (even-odd rule).
@@ -203,14 +296,13 @@ pub fn top_at(poly: &[[f64; 2]], x: f64) -> Option<f64> {
 /// mshio), `z` ignored. Every node of the file is used.
 pub fn gmsh(path: &Path) -> Result<Vec<[f64; 2]>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let msh = mshio::parse_msh_bytes(bytes.as_slice()).map_err(|e| Error::Scenario {
-        path: path.to_path_buf(),
-        what: format!("not a readable gmsh file: {e}"),
-    })?;
-    let nodes = msh.data.nodes.ok_or_else(|| Error::Scenario {
-        path: path.to_path_buf(),
-        what: "the gmsh file has no $Nodes section".into(),
-    })?;
+    let bad = |what: String| Error::invalid(format!("gmsh file `{}`: {what}", path.display()));
+    let msh = mshio::parse_msh_bytes(bytes.as_slice())
+        .map_err(|e| bad(format!("not a readable MSH 4.1 file: {e}")))?;
+    let nodes = msh
+        .data
+        .nodes
+        .ok_or_else(|| bad("has no $Nodes section".into()))?;
     let mut out = Vec::new();
     for block in &nodes.node_blocks {
         for n in &block.nodes {
@@ -218,10 +310,7 @@ pub fn gmsh(path: &Path) -> Result<Vec<[f64; 2]>> {
         }
     }
     if out.is_empty() {
-        return Err(Error::Scenario {
-            path: path.to_path_buf(),
-            what: "the gmsh file has no nodes".into(),
-        });
+        return Err(bad("has no nodes".into()));
     }
     Ok(out)
 }

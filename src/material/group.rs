@@ -94,7 +94,10 @@ impl MaterialGroup {
                     PropertyValue::PerNode(vals) => {
                         if vals.len() != n {
                             return Err(Error::Length {
-                                name: format!("material `{name}` property `{}`", var.name),
+                                name: format!(
+                                    "the values of property `{}` of material `{name}`",
+                                    var.name
+                                ),
                                 expected: n,
                                 found: vals.len(),
                             });
@@ -359,7 +362,7 @@ impl MaterialGroup {
             true
         } else {
             return Err(Error::Length {
-                name: format!("values of `{name}` for material `{}`", self.name),
+                name: format!("the values of `{name}` for material `{}`", self.name),
                 expected: size,
                 found: values.len(),
             });

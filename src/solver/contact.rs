@@ -293,8 +293,12 @@ impl RigidBody {
         let need = if closed { 3 } else { 2 };
         if points.len() < need {
             return Err(Error::invalid(format!(
-                "rigid body `{name}`: a {} body needs at least {need} points, got {}",
-                if closed { "closed" } else { "open" },
+                "rigid body `{name}`: {} needs at least {need} points, got {}",
+                if closed {
+                    "a closed polygon"
+                } else {
+                    "an open polyline"
+                },
                 points.len()
             )));
         }
