@@ -31,7 +31,7 @@ mod repair;
 mod triangulation;
 
 pub use quality::MeshQuality;
-pub use triangulation::duplicate_nodes;
+pub use triangulation::{close_pair, duplicate_nodes};
 
 use rayon::prelude::*;
 

@@ -443,6 +443,26 @@ impl RigidBody {
         self.t_ref = t;
     }
 
+    /// How deep `p` (at the reference time) lies inside the closed body: its
+    /// distance to the body's boundary, m; `None` outside it, or for an open
+    /// polyline.
+    pub fn depth_inside(&self, p: [f64; 2]) -> Option<f64> {
+        if !self.closed || !self.inside_polygon(p) {
+            return None;
+        }
+        Some(
+            self.segments
+                .iter()
+                .map(|s| {
+                    let r = sub(p, s.p);
+                    let u = dot(r, s.t).clamp(0.0, s.len);
+                    let d = sub(p, [s.p[0] + u * s.t[0], s.p[1] + u * s.t[1]]);
+                    dot(d, d).sqrt()
+                })
+                .fold(f64::INFINITY, f64::min),
+        )
+    }
+
     fn inside_polygon(&self, p: [f64; 2]) -> bool {
         let mut inside = false;
         for s in &self.segments {

@@ -20,7 +20,7 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::material::tensor::{stress_from_components, stress_to_voigt};
 use crate::material::{Behaviour, MaterialGroup, PropertyValue, WaveSpeedSource};
-use crate::mesh::{duplicate_nodes, Mesh, DEFAULT_ALPHA};
+use crate::mesh::{close_pair, duplicate_nodes, Mesh, DEFAULT_ALPHA};
 
 /// Default Courant factor of the time step `Δt = cfl · h_min / c`.
 pub const DEFAULT_CFL: f64 = 0.9;
@@ -119,6 +119,9 @@ pub struct Model {
 
 const NONE: u32 = u32::MAX;
 
+/// Nodes closer than this fraction of the spacing are refused.
+pub const CLOSE_NODES: f64 = 1e-6;
+
 impl Model {
     /// Creates a model of the nodes `x` (m) with node spacing `spacing` (m)
     /// and alpha-shape parameter `alpha` (`None`: 1.5).
@@ -149,6 +152,21 @@ impl Model {
                 what: format!(
                     "coincides with node {f} at ({}, {}); remove duplicate nodes",
                     x[d][0], x[d][1]
+                ),
+            });
+        }
+        // Nodes closer than a millionth of the spacing make triangles that
+        // collapse the time step: refuse them like duplicates.
+        if let Some((d, f, dist)) = close_pair(&x, CLOSE_NODES * spacing) {
+            return Err(Error::Node {
+                node: d,
+                what: format!(
+                    "at ({}, {}) is {} m from node {f}, closer than {CLOSE_NODES:e} of the \
+                     spacing ({} m); merge or move them",
+                    x[d][0],
+                    x[d][1],
+                    crate::error::num(dist),
+                    crate::error::num(spacing)
                 ),
             });
         }
@@ -225,6 +243,19 @@ impl Model {
     ) -> Result<usize> {
         if nodes.is_empty() {
             return Err(Error::invalid(format!("material `{name}` has no nodes")));
+        }
+        let mut seen = vec![false; self.x.len()];
+        for (k, &j) in nodes.iter().enumerate() {
+            self.check_node(j)?;
+            if std::mem::replace(&mut seen[j], true) {
+                return Err(Error::Node {
+                    node: j,
+                    what: format!(
+                        "is listed twice in the nodes of material `{name}` (entry {k}); \
+                         give each node once"
+                    ),
+                });
+            }
         }
         if self.groups.iter().any(|g| g.name() == name) {
             return Err(Error::invalid(format!(
@@ -838,8 +869,17 @@ impl Model {
     }
 
     /// Steps until `t_end` (s), shortening the last step to end on it.
-    /// Returns the number of steps taken.
+    /// Returns the number of steps taken. A `t_end` before the model's time
+    /// is an error (the model does not go back); `t_end` equal to it takes
+    /// no step.
     pub fn advance_to(&mut self, t_end: f64) -> Result<u64> {
+        if !t_end.is_finite() || t_end < self.time {
+            return Err(Error::invalid(format!(
+                "advance_to: t_end = {} s is before the model's time {} s (or not finite)",
+                crate::error::num(t_end),
+                crate::error::num(self.time)
+            )));
+        }
         let start = self.steps;
         while self.time < t_end * (1.0 - 1e-12) {
             self.step_capped(t_end - self.time)?;
@@ -972,8 +1012,28 @@ impl Model {
         self.internal_work
     }
     /// Adds a rigid body (its points are its position now). Returns its
-    /// index.
+    /// index. A closed body must not hold nodes: a node deeper inside it
+    /// than `h/1000` is an error naming the node (nodes on its faces are
+    /// in contact, which is what a body resting on or embedded in the
+    /// material has).
     pub fn add_rigid_body(&mut self, body: contact::RigidBody) -> Result<usize> {
+        let tol = 1e-3 * self.spacing;
+        // The body's points are its position now, the nodes' too.
+        for (j, p) in self.x.iter().enumerate() {
+            if let Some(d) = body.depth_inside(*p).filter(|&d| d > tol) {
+                return Err(Error::Node {
+                    node: j,
+                    what: format!(
+                        "at ({}, {}) lies {} m inside the closed rigid body `{}`; a body \
+                         must not overlap the material at the start (remove the nodes inside it)",
+                        p[0],
+                        p[1],
+                        crate::error::num(d),
+                        body.name()
+                    ),
+                });
+            }
+        }
         self.rigid_bodies.add(body, self.time)
     }
     /// The rigid bodies, their contact state and reactions.

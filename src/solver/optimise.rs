@@ -51,6 +51,11 @@ impl OptimisationOptions {
                 self.omega
             )));
         }
+        if self.max_iterations == 0 {
+            return Err(Error::invalid(
+                "optimisation max_iterations must be at least 1 (set trigger_ratio = 0 to never optimise)",
+            ));
+        }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return Err(Error::invalid(format!(
                 "optimisation tolerance must be positive, got {}",
