@@ -1,14 +1,40 @@
-//! Build script. It does nothing unless the `mgis` feature is on; then it
-//! finds an installed MGIS (MFrontGenericInterfaceSupport) with its C
-//! bindings, generates the Rust declarations of the C API with bindgen and
-//! links `libMFrontGenericInterface-c`.
+//! Build script. It gives the shared library its SONAME (ELF targets) and,
+//! with the `mgis` feature, finds an installed MGIS
+//! (MFrontGenericInterfaceSupport) with its C bindings, generates the Rust
+//! declarations of the C API with bindgen and links
+//! `libMFrontGenericInterface-c`.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
+    soname();
     // Compiled with the package's features: without `mgis` this is all.
     #[cfg(feature = "mgis")]
     if std::env::var_os("CARGO_FEATURE_MGIS").is_some() {
         mgis::build();
+    }
+}
+
+/// `libnspfem.so` records the SONAME `libnspfem.so.<major>`
+/// (`libnspfem.so.0`): a host linked with it needs that name at run time,
+/// which `cmake/install.sh` installs as a link to `libnspfem.so.<version>`
+/// (the next major version, with another ABI, gets another name). Only the
+/// cdylib gets it, and only where the linker writes ELF.
+fn soname() {
+    let os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
+    let elf = matches!(
+        os.as_str(),
+        "linux"
+            | "android"
+            | "freebsd"
+            | "netbsd"
+            | "openbsd"
+            | "dragonfly"
+            | "illumos"
+            | "solaris"
+    );
+    if elf {
+        let major = std::env::var("CARGO_PKG_VERSION_MAJOR").expect("set by cargo");
+        println!("cargo:rustc-cdylib-link-arg=-Wl,-soname,libnspfem.so.{major}");
     }
 }
 

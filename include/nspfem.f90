@@ -1,5 +1,7 @@
-! nspfem.f90: Fortran 2003 (iso_c_binding) interfaces to the nspfem C API
-! (include/nspfem.h), plus helpers for strings.
+! nspfem.f90: Fortran (iso_c_binding) interfaces to the nspfem C API
+! (include/nspfem.h), plus helpers for strings. Fortran 2018: out-arguments
+! that the C side accepts as NULL (info, steps, report, required) are
+! OPTIONAL, which needs gfortran 9 or later (or -std=f2018).
 !
 ! Compile this file with the host program, e.g.
 !   gfortran $(pkg-config --variable=fortran_module nspfem) host.f90 \
@@ -39,6 +41,9 @@ module nspfem
   integer(c_int), parameter :: NSPFEM_STATUS_BUFFER_TOO_SMALL = 12
   integer(c_int), parameter :: NSPFEM_STATUS_PANIC = 13
   integer(c_int), parameter :: NSPFEM_STATUS_CHECKPOINT = 14
+  integer(c_int), parameter :: NSPFEM_STATUS_TIME_STEP = 15
+  integer(c_int), parameter :: NSPFEM_STATUS_STEP_LIMIT = 16
+  integer(c_int), parameter :: NSPFEM_STATUS_CANCELLED = 17
 
   ! nspfem_variable_kind
   integer(c_int32_t), parameter :: NSPFEM_VARIABLE_KIND_MATERIAL_PROPERTY = 0
@@ -82,7 +87,7 @@ module nspfem
       import :: c_int, c_char, c_size_t
       character(kind=c_char), dimension(*), intent(out) :: buf
       integer(c_size_t), value :: buf_len
-      integer(c_size_t), intent(out) :: required
+      integer(c_size_t), intent(out), optional :: required
       integer(c_int) :: nspfem_last_error_copy
     end function
     function nspfem_status_name(status) bind(c, name="nspfem_status_name")
@@ -121,7 +126,7 @@ module nspfem
       type(c_ptr), value :: behaviour
       character(kind=c_char), dimension(*), intent(out) :: buf
       integer(c_size_t), value :: buf_len
-      integer(c_size_t), intent(out) :: required
+      integer(c_size_t), intent(out), optional :: required
       integer(c_int) :: nspfem_behaviour_name
     end function
     function nspfem_behaviour_count(behaviour, kind, count) bind(c, name="nspfem_behaviour_count")
@@ -139,7 +144,7 @@ module nspfem
       integer(c_size_t), value :: index
       character(kind=c_char), dimension(*), intent(out) :: buf
       integer(c_size_t), value :: buf_len
-      integer(c_size_t), intent(out) :: required
+      integer(c_size_t), intent(out), optional :: required
       integer(c_int) :: nspfem_behaviour_variable_name
     end function
     function nspfem_behaviour_variable_size(behaviour, kind, index, size) &
@@ -325,14 +330,14 @@ module nspfem
     function nspfem_model_step(model, info) bind(c, name="nspfem_model_step")
       import :: c_int, c_ptr, nspfem_step_info
       type(c_ptr), value :: model
-      type(nspfem_step_info), intent(out) :: info
+      type(nspfem_step_info), intent(out), optional :: info
       integer(c_int) :: nspfem_model_step
     end function
     function nspfem_model_advance_to(model, t_end, steps) bind(c, name="nspfem_model_advance_to")
       import :: c_int, c_ptr, c_double, c_int64_t
       type(c_ptr), value :: model
       real(c_double), value :: t_end
-      integer(c_int64_t), intent(out) :: steps
+      integer(c_int64_t), intent(out), optional :: steps
       integer(c_int) :: nspfem_model_advance_to
     end function
     function nspfem_model_settle(model, duration, use_gravity, gx, gy, damping, steps) &
@@ -342,8 +347,68 @@ module nspfem
       real(c_double), value :: duration
       integer(c_int32_t), value :: use_gravity
       real(c_double), value :: gx, gy, damping
-      integer(c_int64_t), intent(out) :: steps
+      integer(c_int64_t), intent(out), optional :: steps
       integer(c_int) :: nspfem_model_settle
+    end function
+    function nspfem_behaviour_parameter_value(behaviour, name, value) &
+        bind(c, name="nspfem_behaviour_parameter_value")
+      import :: c_int, c_ptr, c_char, c_double
+      type(c_ptr), value :: behaviour
+      character(kind=c_char), dimension(*), intent(in) :: name
+      real(c_double), intent(out) :: value
+      integer(c_int) :: nspfem_behaviour_parameter_value
+    end function
+    function nspfem_model_n_materials(model, count) bind(c, name="nspfem_model_n_materials")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out) :: count
+      integer(c_int) :: nspfem_model_n_materials
+    end function
+    function nspfem_model_material_name(model, group, buf, buf_len, required) &
+        bind(c, name="nspfem_model_material_name")
+      import :: c_int, c_ptr, c_char, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: group
+      character(kind=c_char), dimension(*), intent(out) :: buf
+      integer(c_size_t), value :: buf_len
+      integer(c_size_t), intent(out), optional :: required
+      integer(c_int) :: nspfem_model_material_name
+    end function
+    function nspfem_model_get_prescribed_reactions(model, out, len) &
+        bind(c, name="nspfem_model_get_prescribed_reactions")
+      import :: c_int, c_ptr, c_double, c_size_t
+      type(c_ptr), value :: model
+      real(c_double), dimension(*), intent(out) :: out
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_prescribed_reactions
+    end function
+    function nspfem_model_set_wave_speed(model, group, wave_speed) &
+        bind(c, name="nspfem_model_set_wave_speed")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: group
+      real(c_double), value :: wave_speed
+      integer(c_int) :: nspfem_model_set_wave_speed
+    end function
+    function nspfem_model_set_step_limits(model, dt_min_ratio, max_steps_per_call) &
+        bind(c, name="nspfem_model_set_step_limits")
+      import :: c_int, c_ptr, c_double, c_int64_t
+      type(c_ptr), value :: model
+      real(c_double), value :: dt_min_ratio
+      integer(c_int64_t), value :: max_steps_per_call
+      integer(c_int) :: nspfem_model_set_step_limits
+    end function
+    ! callback: integer(c_int32_t) function f(time, dt, steps, user) bind(c) with
+    ! real(c_double), value :: time, dt; integer(c_int64_t), value :: steps;
+    ! type(c_ptr), value :: user; returning 0 to go on. Pass c_funloc(f), or
+    ! c_null_funptr to remove it.
+    function nspfem_model_set_step_callback(model, callback, user) &
+        bind(c, name="nspfem_model_set_step_callback")
+      import :: c_int, c_ptr, c_funptr
+      type(c_ptr), value :: model
+      type(c_funptr), value :: callback
+      type(c_ptr), value :: user
+      integer(c_int) :: nspfem_model_set_step_callback
     end function
     function nspfem_model_save(model, path) bind(c, name="nspfem_model_save")
       import :: c_int, c_ptr, c_char
@@ -553,7 +618,7 @@ module nspfem
     function nspfem_model_optimise_mesh(model, report) bind(c, name="nspfem_model_optimise_mesh")
       import :: c_int, c_ptr, nspfem_optimisation_report
       type(c_ptr), value :: model
-      type(nspfem_optimisation_report), intent(out) :: report
+      type(nspfem_optimisation_report), intent(out), optional :: report
       integer(c_int) :: nspfem_model_optimise_mesh
     end function
     function nspfem_model_optimisations(model, count) bind(c, name="nspfem_model_optimisations")

@@ -119,11 +119,29 @@ typedef enum nspfem_status {
   NSPFEM_STATUS_PANIC = 13,
   /**
    * A checkpoint file is not an nspfem checkpoint, is truncated,
-   * corrupted, of another format version, or does not fit together (the
-   * message says which); a behaviour's library changed since it was
-   * written gives `NSPFEM_STATUS_LIBRARY`.
+   * corrupted, of another format version, or does not fit together, or a
+   * behaviour cannot be loaded again as it was (its library changed since
+   * the checkpoint was written, or is gone); the message says which.
    */
   NSPFEM_STATUS_CHECKPOINT = 14,
+  /**
+   * The time step fell below its floor (`nspfem_model_set_step_limits`,
+   * by default 1e-6 of the initial step, or 1e-3 of the step's own for a
+   * retry); the message names the triangle that sets it (its nodes) or
+   * the behaviour failure that shrank it, and the time. The model is as
+   * before the step.
+   */
+  NSPFEM_STATUS_TIME_STEP = 15,
+  /**
+   * A call took the most steps it may (`nspfem_model_set_step_limits`);
+   * the model is as after the last completed step.
+   */
+  NSPFEM_STATUS_STEP_LIMIT = 16,
+  /**
+   * The host's callback (`nspfem_model_set_step_callback`) asked to stop;
+   * the model is as after the last completed step.
+   */
+  NSPFEM_STATUS_CANCELLED = 17,
 } nspfem_status;
 
 /**
@@ -166,7 +184,18 @@ typedef struct nspfem_model nspfem_model;
 
 /**
  * Contact force of the last step on one rigid body (written by
- * `nspfem_model_get_rigid_body_reaction`).
+ * `nspfem_model_get_rigid_body_reaction`): the impulse the body gave the
+ * material over the last committed step divided by that step's length
+ * (`nspfem_model_dt` before it), summed over the nodes that received an
+ * impulse from the body in that step: those in contact with it at the end
+ * of the step and those released in it (the first half of the step still
+ * carried their last contact's push). Each node's impulse is split on its
+ * contact frame (the face it touches, or a released node's last face):
+ * `(fx, fy)` is exactly the vector sum of those normal and tangential parts,
+ * each node's normal part is ≥ 0 and its tangential part at most `friction`
+ * times it. Always finite (a step whose reaction would not be fails with
+ * `NSPFEM_STATUS_INVALID_INPUT` and is rolled back). Zero before the first
+ * step and after a step without contact.
  */
 typedef struct nspfem_reaction {
   /**
@@ -179,11 +208,12 @@ typedef struct nspfem_reaction {
    */
   double fy;
   /**
-   * Sum of the normal components (≥ 0: pressing), N/m.
+   * Sum of the nodes' normal parts (≥ 0: pressing), N/m; see below.
    */
   double normal;
   /**
-   * Sum of the tangential components, N/m.
+   * Sum of the nodes' tangential parts (along each contact face's
+   * direction), N/m; |tangential| ≤ friction × normal.
    */
   double tangential;
   /**
@@ -224,6 +254,19 @@ typedef struct nspfem_optimisation_report {
 } nspfem_optimisation_report;
 
 /**
+ * A host function called after every step of `nspfem_model_advance_to`
+ * and `nspfem_model_settle`, with the time reached (s), the time step just
+ * taken (s), the steps taken so far in the call, and the `user` pointer
+ * given to `nspfem_model_set_step_callback`. Return 0 to go on, anything
+ * else to stop the call: it then fails with `NSPFEM_STATUS_CANCELLED`
+ * (`advance_to`: the model as after the last step; `settle`: as before the
+ * call). It is called on the thread that called `advance_to`/`settle`; it
+ * must not call nspfem functions on the same model. To cancel from another
+ * thread, let it read a flag that thread sets.
+ */
+typedef int32_t (*nspfem_step_callback)(double time, double dt, uint64_t steps, void *user);
+
+/**
  * What one step did (written by `nspfem_model_step`).
  */
 typedef struct nspfem_step_info {
@@ -252,9 +295,21 @@ extern "C" {
 const char *nspfem_version(void);
 
 /**
- * Creates the built-in behaviour named `name` (`"elastic"`: YoungModulus
- * (Pa), PoissonRatio; `"mises_voce"`: von Mises plasticity with Voce
- * hardening) and writes a new handle to `*out`.
+ * Creates the built-in behaviour named `name` and writes a new handle to
+ * `*out`:
+ * - `"elastic"`: isotropic linear elasticity; material properties
+ *   `YoungModulus` (Pa), `PoissonRatio`; no internal state.
+ * - `"mises_voce"`: von Mises plasticity with Voce hardening or softening
+ *   `R(p) = R∞ + (R0 − R∞) exp(−b p)`; material properties `YoungModulus`
+ *   (Pa), `PoissonRatio`, `InitYieldStress` (R0, von Mises stress, Pa),
+ *   `ResidualYieldStress` (R∞, Pa), `SoftenExponent` (b); internal state
+ *   `ElasticStrain` (4 components), `EquivalentPlasticStrain` (p).
+ *
+ * Both are small-strain laws in MFront's conventions: the gradient is the
+ * total strain accumulated from the nodal strain increments `B̃ Δu` of the
+ * current mesh (an updated-Lagrangian, hypoelastic-like measure: no
+ * objective rotation of the stress under large deformation, as in the
+ * paper), the stress the Cauchy stress.
  *
  * Reads `name` (NUL-terminated). On success `*out` owns a handle to be freed
  * with `nspfem_behaviour_free`; on failure (`NSPFEM_STATUS_UNKNOWN_NAME`,
@@ -352,6 +407,17 @@ enum nspfem_status nspfem_behaviour_variable_size(const struct nspfem_behaviour 
 enum nspfem_status nspfem_behaviour_parameter_default(const struct nspfem_behaviour *behaviour,
                                                       size_t index,
                                                       double *value);
+
+/**
+ * Writes to `*value` the current value of the parameter `name`
+ * (NUL-terminated): the last value set through
+ * `nspfem_behaviour_set_parameter` on this handle, else the library's
+ * default. `NSPFEM_STATUS_UNKNOWN_NAME` (listing the parameters) for a name
+ * the behaviour does not have; `*value` is then not written.
+ */
+enum nspfem_status nspfem_behaviour_parameter_value(const struct nspfem_behaviour *behaviour,
+                                                    const char *name,
+                                                    double *value);
 
 /**
  * Sets the parameter `name` (NUL-terminated) of the behaviour to `value`
@@ -493,6 +559,44 @@ enum nspfem_status nspfem_model_optimise_mesh(struct nspfem_model *model,
 enum nspfem_status nspfem_model_optimisations(const struct nspfem_model *model, uint64_t *count);
 
 /**
+ * Sets the P-wave speed (m/s, > 0, at most 1e5) that the time step of
+ * material `group` uses, for a behaviour that reports none (no
+ * YoungModulus/PoissonRatio, no `@SpeedOfSound`: such a model refuses to
+ * step until it is given) or to override the one it reports. The time step
+ * is `cfl · h_min / c` with the largest `c` of the materials.
+ */
+enum nspfem_status nspfem_model_set_wave_speed(struct nspfem_model *model,
+                                               size_t group,
+                                               double wave_speed);
+
+/**
+ * Bounds the run time of a model: a step whose time step would fall below
+ * `dt_min_ratio` times the initial time step `Δt₀` (the CFL step, or a
+ * retry after a behaviour failure) fails with `NSPFEM_STATUS_TIME_STEP` and
+ * a message naming the triangle that sets it (its nodes and corners) or the
+ * failure that shrank it, and the time; the model is as before that step.
+ * `dt_min_ratio` in [0, 1), 0 for no floor; default 1e-6; a retry also
+ * stops below 1e-3 of the step's CFL time step. One call of
+ * `nspfem_model_advance_to` or `nspfem_model_settle` takes at most
+ * `max_steps_per_call` steps (≥ 1; default 10,000,000), then fails with
+ * `NSPFEM_STATUS_STEP_LIMIT`, the model as after its last step.
+ */
+enum nspfem_status nspfem_model_set_step_limits(struct nspfem_model *model,
+                                                double dt_min_ratio,
+                                                uint64_t max_steps_per_call);
+
+/**
+ * Sets the function called after every step of `nspfem_model_advance_to`
+ * and `nspfem_model_settle` (see `nspfem_step_callback`), with the `user`
+ * pointer passed back to it; NULL `callback` removes it. The callback is
+ * not saved by `nspfem_model_save`. `user` is not read by nspfem; it must
+ * stay valid while the callback is set.
+ */
+enum nspfem_status nspfem_model_set_step_callback(struct nspfem_model *model,
+                                                  nspfem_step_callback callback,
+                                                  void *user);
+
+/**
  * The message of the last failed call on the calling thread (an empty string
  * when none has failed). Successful calls do not clear it.
  *
@@ -524,9 +628,18 @@ const char *nspfem_status_name(int32_t status);
  * `spacing` (m, > 0) and alpha-shape parameter `alpha` (> 0, usually
  * `NSPFEM_DEFAULT_ALPHA`), and writes a new handle to `*out`.
  *
+ * `spacing` is the characteristic node spacing h: the alpha-shape filter
+ * drops every Delaunay triangle whose circumradius is at least `alpha · h`
+ * (that is what separates bodies and shapes the free surface: too small an
+ * h tears the material apart, too large an h bridges gaps), and nodes
+ * closer than 1e-6 h are refused. It does not set the time step directly:
+ * `Δt = cfl · h_min / c`, with h_min the smallest altitude of the kept
+ * triangles and c the largest P-wave speed of the materials.
+ *
  * The initial mesh is built now. Fails for non-finite coordinates, coinciding
- * nodes, fewer than three non-collinear nodes, or a node in no triangle kept
- * by the alpha filter (the message names the node). `xy` is copied, not kept.
+ * or nearly coinciding nodes, fewer than three non-collinear nodes, or a node
+ * in no triangle kept by the alpha filter (the message names the node). `xy`
+ * is copied, not kept.
  * On success `*out` owns a handle to be freed with `nspfem_model_free`; on
  * failure it is not written.
  */
@@ -586,7 +699,8 @@ enum nspfem_status nspfem_model_add_material_per_node(struct nspfem_model *model
                                                       size_t *group);
 
 /**
- * Writes to `*group` the index of the material named `name`.
+ * Writes to `*group` the index of the material named `name`
+ * (`NSPFEM_STATUS_UNKNOWN_NAME`, listing the model's materials, otherwise).
  */
 enum nspfem_status nspfem_model_material_index(const struct nspfem_model *model,
                                                const char *name,
@@ -726,16 +840,23 @@ enum nspfem_status nspfem_model_advance_to(struct nspfem_model *model,
                                            uint64_t *steps);
 
 /**
- * Settles the model before its run (see the Rust `Model::settle`):
- * `duration` s of dynamics under the gravity `(gx, gy)` (m/s²) when
- * `use_gravity` is non-zero, else under the model's gravity, with every
- * free nodal velocity scaled by `1 − damping` after each step, rigid bodies
- * held and prescribed velocities held at zero; then the settled state is
- * the initial state (time and step count back to their values before the
- * call, displacements and velocities zero, gravity back). Writes the
- * number of settling steps to `*steps` when `steps` is not NULL. Only
- * before the first step; `damping` in (0, 1). On failure the model is as
- * before the call.
+ * Settles the model before its run, to start a gravity or contact problem
+ * from equilibrium instead of from a stress-free body dropped into place:
+ * `duration` s (> 0) of the ordinary explicit dynamics under the gravity
+ * `(gx, gy)` (m/s²) when `use_gravity` is non-zero, else under the model's
+ * gravity, with every free nodal velocity multiplied by `1 − damping` after
+ * each step (dynamic relaxation; `damping` in (0, 1), e.g. 0.02), the rigid
+ * bodies held where they are and the prescribed velocities held at zero.
+ * Then the settled state becomes the initial state: the time and the step
+ * count go back to their values before the call, the displacements and
+ * velocities to zero (prescribed velocities to their prescribed values), the
+ * settled positions become the initial positions, gravity goes back to the
+ * model's and the rigid bodies' accumulated impulses to zero; the stresses,
+ * internal state variables, the work of the stresses and the resting
+ * contacts are kept. Only before the first step. Bounded like
+ * `nspfem_model_advance_to` (time-step floor, step limit, step callback).
+ * Writes the number of settling steps to `*steps` when `steps` is not NULL.
+ * On failure the model is as before the call.
  */
 enum nspfem_status nspfem_model_settle(struct nspfem_model *model,
                                        double duration,
@@ -878,6 +999,36 @@ enum nspfem_status nspfem_model_n_triangles(const struct nspfem_model *model, si
 enum nspfem_status nspfem_model_get_triangles(const struct nspfem_model *model,
                                               uint32_t *out,
                                               size_t len);
+
+/**
+ * Writes to `*count` the number of materials of the model (their indices
+ * are `0..count`, in the order they were added).
+ */
+enum nspfem_status nspfem_model_n_materials(const struct nspfem_model *model, size_t *count);
+
+/**
+ * Writes the name of material `group` into `buf` (`buf_len` bytes,
+ * NUL-terminated) and the bytes needed, NUL included, into `*required`
+ * (when not NULL); as `nspfem_behaviour_name` for the buffer rules.
+ */
+enum nspfem_status nspfem_model_material_name(const struct nspfem_model *model,
+                                              size_t group,
+                                              char *buf,
+                                              size_t buf_len,
+                                              size_t *required);
+
+/**
+ * Writes the force (N/m) that holds each prescribed degree of freedom at
+ * its prescribed velocity, `fx0, fy0, fx1, …`, into `out` (`len` = 2 ×
+ * nodes; 0 at free degrees of freedom): the support's force on the node at
+ * the end of the last step, internal force minus external force minus
+ * weight. The sum over a set of nodes is that support's reaction. Fails
+ * with `NSPFEM_STATUS_INVALID_INPUT` before `nspfem_model_prepare` or the
+ * first step.
+ */
+enum nspfem_status nspfem_model_get_prescribed_reactions(const struct nspfem_model *model,
+                                                         double *out,
+                                                         size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

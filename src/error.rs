@@ -37,6 +37,15 @@ pub enum Error {
         what: String,
     },
 
+    /// A material name the model does not have.
+    #[error("the model has no material named `{name}`; materials: [{valid}]")]
+    UnknownMaterial {
+        /// The name given.
+        name: String,
+        /// The model's materials, comma-separated.
+        valid: String,
+    },
+
     /// A name (material property, state variable, parameter, …) that a
     /// behaviour does not know.
     #[error("behaviour `{behaviour}` has no {kind} named `{name}`; valid names: [{valid}]")]
@@ -93,6 +102,65 @@ pub enum Error {
         node: usize,
         /// Time at the start of the step, s.
         time: f64,
+    },
+
+    /// The time step fell below its floor (`SolverOptions::dt_min_ratio` of
+    /// the initial time step): the run would not end in bounded time.
+    #[error("the time step collapsed at t = {time} s: Δt = {dt:e} s is below the floor {floor:e} s ({ratio:e} of the initial Δt₀ = {dt0:e} s); {where_}; the model is as before the step")]
+    TimeStep {
+        /// Time, s.
+        time: f64,
+        /// The time step that was refused, s.
+        dt: f64,
+        /// The floor, s.
+        floor: f64,
+        /// The floor's ratio to `dt0`.
+        ratio: f64,
+        /// The initial time step, s.
+        dt0: f64,
+        /// Where: the triangle that sets the step, or the behaviour's
+        /// failure that shrank it.
+        where_: String,
+    },
+
+    /// A call took the most steps it may take.
+    #[error("{call}: stopped after {steps} steps at t = {time} s, the most it may take ({limit}); Δt = {dt:e} s")]
+    StepLimit {
+        /// The call (`advance_to`, `settle`, `run`).
+        call: String,
+        /// What sets the limit.
+        limit: String,
+        /// Steps taken in the call.
+        steps: u64,
+        /// Time reached, s.
+        time: f64,
+        /// The time step, s.
+        dt: f64,
+    },
+
+    /// The host's cancellation hook asked to stop.
+    #[error("{call}: cancelled by the host at t = {time} s after {steps} steps; the model is as after the last completed step")]
+    Cancelled {
+        /// The call.
+        call: String,
+        /// Steps taken in the call before it was cancelled.
+        steps: u64,
+        /// Time reached, s.
+        time: f64,
+    },
+
+    /// A scenario run stopped on an error after it had started; what it had
+    /// computed was written first.
+    #[error("{source}\nthe run stopped at t = {time} s; its history up to then is in {history}, and the state before the failing step in {checkpoint} (Model::load / nspfem_model_load read it)")]
+    RunStopped {
+        /// Why it stopped.
+        source: Box<Error>,
+        /// Time reached, s.
+        time: f64,
+        /// `history.csv` written.
+        history: String,
+        /// The checkpoint written.
+        checkpoint: String,
     },
 
     /// A shared library could not be used.

@@ -141,3 +141,39 @@ fn the_c_api_reports_a_duplicate_node_with_its_status() {
     nspfem_behaviour_free(b);
     nspfem_model_free(m);
 }
+
+#[path = "ogs_common/mod.rs"]
+mod ogs_common;
+
+#[test]
+fn hypotheses_the_solver_does_not_implement_are_refused() {
+    use nspfem::ffi::*;
+    use std::ffi::{CStr, CString};
+    let Some(lib) = ogs_common::ogs_lib() else {
+        return;
+    };
+    let l = CString::new(lib.display().to_string()).unwrap();
+    let name = CString::new("StandardElasticityBrick").unwrap();
+    for h in ["Axisymmetrical", "PlaneStress"] {
+        let hyp = CString::new(h).unwrap();
+        let mut b = 0x1 as *mut nspfem_behaviour;
+        let st = nspfem_behaviour_load_mfront(l.as_ptr(), name.as_ptr(), hyp.as_ptr(), &mut b);
+        assert_eq!(st, nspfem_status::Library, "{h}");
+        assert_eq!(b, 0x1 as *mut nspfem_behaviour, "out written on failure");
+        // SAFETY: never NULL, valid until the next failure on this thread.
+        let e = unsafe { CStr::from_ptr(nspfem_last_error()) }
+            .to_string_lossy()
+            .into_owned();
+        assert!(
+            e.contains("not implemented by the nspfem solver") && e.contains(h),
+            "{e}"
+        );
+    }
+    let hyp = CString::new("PlaneStrain").unwrap();
+    let mut b = std::ptr::null_mut();
+    assert_eq!(
+        nspfem_behaviour_load_mfront(l.as_ptr(), name.as_ptr(), hyp.as_ptr(), &mut b),
+        nspfem_status::Ok
+    );
+    nspfem_behaviour_free(b);
+}

@@ -38,6 +38,13 @@ fn block(origin: [f64; 2], nx: usize, ny: usize) -> Model {
         ..Default::default()
     };
     m.set_optimisation_options(o).unwrap();
+    // No time-step floor: without the mesh optimisation, the nodes pressed
+    // onto a body make slivers whose Δt falls below 1e-4 Δt₀ (the default
+    // floor stops such runs, e.g. the thin plate's at 7e-7 Δt₀); these tests
+    // check the contact's geometry and impulses, not the step.
+    let mut so = *m.options();
+    so.dt_min_ratio = 0.0;
+    m.set_options(so).unwrap();
     m
 }
 

@@ -12,7 +12,7 @@ use ffi_common::*;
 fn build_c_vibration(dir: &str) -> PathBuf {
     let dir = scratch(dir);
     let exe = dir.join("vibration");
-    let lib = lib_dir();
+    let lib = linkable_lib(&dir);
     run(Command::new("gcc")
         .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-g"])
         .arg(root().join("examples/c/vibration.c"))
@@ -81,7 +81,7 @@ fn c_vibration_is_clean_under_valgrind() {
 fn minimal_c_example_runs() {
     let dir = scratch("ffi_c_minimal");
     let exe = dir.join("minimal");
-    let lib = lib_dir();
+    let lib = linkable_lib(&dir);
     run(Command::new("gcc")
         .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"])
         .arg(root().join("examples/c/minimal.c"))

@@ -1,7 +1,11 @@
 //! The installed layout (`cmake/install.sh`: lib/, include/, lib/cmake/nspfem/,
-//! lib/pkgconfig/nspfem.pc) serves the C++ host (CMake, `find_package(nspfem)`)
-//! and the Fortran host (gfortran with pkg-config flags), and both reproduce
-//! the Rust run of the bar vibration to 1e-12.
+//! lib/pkgconfig/nspfem.pc) serves the C++ host (CMake, `find_package(nspfem)`),
+//! a C host built and installed with CMake, and the C and Fortran hosts built
+//! with pkg-config flags; each reproduces the Rust run of the bar vibration to
+//! 1e-12. The library is installed as `libnspfem.so.<version>` with its
+//! SONAME `libnspfem.so.<major>` (read from the ELF dynamic section) and the
+//! links `libnspfem.so.<major>` and `libnspfem.so`; the hosts record the
+//! SONAME and a run path to the prefix, and run without `LD_LIBRARY_PATH`.
 
 mod ffi_common;
 
@@ -10,14 +14,123 @@ use std::process::Command;
 
 use ffi_common::*;
 
+/// `libnspfem.so.<major>`.
+fn soname() -> String {
+    format!("libnspfem.so.{}", env!("CARGO_PKG_VERSION_MAJOR"))
+}
+
+/// What the dynamic section of an ELF file names.
+#[derive(Debug, Default)]
+struct Dynamic {
+    soname: Option<String>,
+    needed: Vec<String>,
+    /// `DT_RUNPATH` and `DT_RPATH` entries.
+    run_path: Vec<String>,
+}
+
+/// Reads the dynamic section of a 64-bit little-endian ELF file (the
+/// section of type `SHT_DYNAMIC` and the string table it links to).
+fn elf_dynamic(path: &Path) -> Dynamic {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        b.len() > 64 && b[..4] == *b"\x7fELF" && b[4] == 2 && b[5] == 1,
+        "{} is not a 64-bit little-endian ELF file",
+        path.display()
+    );
+    let n = |o: usize, w: usize| -> usize {
+        let mut v = 0u64;
+        for (i, &x) in b[o..o + w].iter().enumerate() {
+            v |= (x as u64) << (8 * i);
+        }
+        v as usize
+    };
+    let (shoff, shentsize, shnum) = (n(0x28, 8), n(0x3a, 2), n(0x3c, 2));
+    let section = |i: usize| shoff + i * shentsize;
+    let dynamic = (0..shnum)
+        .map(section)
+        .find(|&s| n(s + 4, 4) == 6)
+        .unwrap_or_else(|| panic!("{} has no dynamic section", path.display()));
+    let (off, size) = (n(dynamic + 0x18, 8), n(dynamic + 0x20, 8));
+    let strtab = n(section(n(dynamic + 0x28, 4)) + 0x18, 8);
+    let string = |at: usize| -> String {
+        let s = &b[strtab + at..];
+        String::from_utf8(s[..s.iter().position(|&c| c == 0).unwrap()].to_vec()).unwrap()
+    };
+    let mut d = Dynamic::default();
+    for e in (off..off + size).step_by(16) {
+        let (tag, val) = (n(e, 8), n(e + 8, 8));
+        match tag {
+            0 => break,
+            1 => d.needed.push(string(val)),
+            14 => d.soname = Some(string(val)),
+            15 | 29 => d.run_path.extend(string(val).split(':').map(String::from)),
+            _ => {}
+        }
+    }
+    d
+}
+
+/// A host executable needs the SONAME (not the unversioned name) and has a
+/// run path to the prefix's lib/.
+fn assert_host_links_soname(host: &Path, prefix: &Path) {
+    let d = elf_dynamic(host);
+    assert!(
+        d.needed.contains(&soname()) && !d.needed.iter().any(|n| n == "libnspfem.so"),
+        "{} needs {:?}, not {}",
+        host.display(),
+        d.needed,
+        soname()
+    );
+    let lib = prefix.join("lib");
+    assert!(
+        d.run_path.iter().any(|p| Path::new(p) == lib),
+        "{} has the run path {:?}, without {}",
+        host.display(),
+        d.run_path,
+        lib.display()
+    );
+}
+
+/// The host's environment for the run-path checks: no `LD_LIBRARY_PATH`, so
+/// that it finds `libnspfem.so.<major>` through its own run path only. A
+/// library built with the `mgis` feature also loads MGIS's libraries (found
+/// through the library's own run path) and TFEL's, which MGIS's libraries
+/// name without a run path: there the environment's `LD_LIBRARY_PATH` (the
+/// TFEL and MGIS folders, `/opt/tfel-env.sh`) is kept, and must not lead to
+/// the prefix.
+fn without_library_path<'a>(cmd: &'a mut Command, prefix: &Path) -> &'a mut Command {
+    match std::env::var_os("LD_LIBRARY_PATH") {
+        Some(v) if cfg!(feature = "mgis") => {
+            for p in std::env::split_paths(&v) {
+                assert!(
+                    !p.as_os_str().is_empty() && !p.starts_with(prefix),
+                    "LD_LIBRARY_PATH leads to the prefix: {v:?}"
+                );
+            }
+            cmd
+        }
+        _ => cmd.env_remove("LD_LIBRARY_PATH"),
+    }
+}
+
+/// How [`without_library_path`] runs the hosts, for the messages.
+fn library_path_note() -> &'static str {
+    if cfg!(feature = "mgis") && std::env::var_os("LD_LIBRARY_PATH").is_some() {
+        "LD_LIBRARY_PATH without the prefix"
+    } else {
+        "no LD_LIBRARY_PATH"
+    }
+}
+
 fn install(name: &str) -> PathBuf {
     let prefix = scratch(name).join("prefix");
     run(Command::new("bash")
         .arg(root().join("cmake/install.sh"))
         .arg(&prefix)
         .arg(lib_dir()));
+    let real = format!("libnspfem.so.{}", env!("CARGO_PKG_VERSION"));
     for f in [
-        "lib/libnspfem.so",
+        &format!("lib/{real}"),
         "include/nspfem.h",
         "include/nspfem.f90",
         "lib/cmake/nspfem/nspfemConfig.cmake",
@@ -26,7 +139,61 @@ fn install(name: &str) -> PathBuf {
     ] {
         assert!(prefix.join(f).is_file(), "{f} not installed");
     }
+    // lib/libnspfem.so -> libnspfem.so.<major> -> libnspfem.so.<version>.
+    let lib = prefix.join("lib");
+    for (link, to) in [("libnspfem.so", soname()), (&soname(), real.clone())] {
+        let p = lib.join(link);
+        let m = std::fs::symlink_metadata(&p).unwrap_or_else(|e| panic!("{link}: {e}"));
+        assert!(m.file_type().is_symlink(), "lib/{link} is not a link");
+        assert_eq!(
+            std::fs::read_link(&p).unwrap(),
+            Path::new(&to),
+            "lib/{link}"
+        );
+    }
+    assert!(
+        !std::fs::symlink_metadata(lib.join(&real))
+            .unwrap()
+            .file_type()
+            .is_symlink(),
+        "lib/{real} is a link"
+    );
     prefix
+}
+
+/// The installed library carries its SONAME (`DT_SONAME` of the ELF dynamic
+/// section, and `readelf -d` where binutils are installed), and so does the
+/// library cargo built.
+#[test]
+fn installed_library_has_its_soname() {
+    let prefix = install("ffi_pkg_soname");
+    let real = prefix
+        .join("lib")
+        .join(format!("libnspfem.so.{}", env!("CARGO_PKG_VERSION")));
+    for lib in [real.clone(), lib_dir().join("libnspfem.so")] {
+        let d = elf_dynamic(&lib);
+        println!(
+            "{}: SONAME {:?}, NEEDED {:?}",
+            lib.display(),
+            d.soname,
+            d.needed
+        );
+        assert_eq!(
+            d.soname.as_deref(),
+            Some(soname().as_str()),
+            "{}",
+            lib.display()
+        );
+    }
+    if let Ok(o) = Command::new("readelf").arg("-d").arg(&real).output() {
+        let out = String::from_utf8_lossy(&o.stdout);
+        let line = out
+            .lines()
+            .find(|l| l.contains("(SONAME)"))
+            .unwrap_or_else(|| panic!("readelf -d shows no SONAME:\n{out}"));
+        println!("readelf -d: {}", line.trim());
+        assert!(line.contains(&format!("[{}]", soname())), "{line}");
+    }
 }
 
 fn build_cpp(prefix: &Path) -> PathBuf {
@@ -39,16 +206,24 @@ fn build_cpp(prefix: &Path) -> PathBuf {
         .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
         .arg("-DCMAKE_BUILD_TYPE=Release"));
     run(Command::new("cmake").arg("--build").arg(&build));
-    build.join("bar")
+    let bar = build.join("bar");
+    assert_host_links_soname(&bar, prefix);
+    bar
 }
 
 #[test]
 fn cpp_host_built_with_find_package_matches_rust_api() {
     let prefix = install("ffi_pkg_cpp");
     let bar = build_cpp(&prefix);
-    let o = run(Command::new(&bar).arg("elastic"));
+    let o = run(without_library_path(
+        Command::new(&bar).arg("elastic"),
+        &prefix,
+    ));
     let d = max_diff(&parse_history(&o.stdout), &rust_elastic_history(4.0));
-    println!("C++ (find_package, built-in elastic) vs Rust: max |diff| = {d:e}");
+    println!(
+        "C++ (find_package, built-in elastic, {}) vs Rust: max |diff| = {d:e}",
+        library_path_note()
+    );
     assert!(d <= 1e-12, "C++ and Rust differ by {d}");
     // A behaviour name that does not exist: a clear message, status 1.
     let o = Command::new(&bar).arg("no_such_law").output().unwrap();
@@ -86,7 +261,10 @@ fn cpp_host_with_an_mfront_behaviour_matches_rust_api() {
     let prefix = install("ffi_pkg_cpp_mfront");
     let bar = build_cpp(&prefix);
     let name = "StandardElasticityBrick";
-    let o = run(Command::new(&bar).arg(&lib).arg(name));
+    let o = run(without_library_path(
+        Command::new(&bar).arg(&lib).arg(name),
+        &prefix,
+    ));
     let b = nspfem::material::mfront::load_behaviour(&lib, name, "PlaneStrain").unwrap();
     let r = rust_history(b, &BAR_PROPS, 4.0);
     let c = parse_history(&o.stdout);
@@ -127,24 +305,141 @@ fn fortran_host_built_with_pkg_config_matches_rust_api() {
     let exe = work.join("vibration");
     run(Command::new("gfortran")
         .current_dir(&work)
-        .args(["-std=f2008", "-Wall", "-Werror", "-O2"])
+        .args(["-std=f2018", "-Wall", "-Werror", "-O2"])
         .args(pkg_config(&prefix, &["--cflags"]))
         .args(&module)
         .arg(root().join("examples/fortran/vibration.f90"))
         .args(pkg_config(&prefix, &["--libs"]))
         .arg("-o")
         .arg(&exe));
-    // Prepend, not replace: a library built with the `mgis` feature needs
-    // MGIS's (and an MGIS built with TFEL support, TFEL's) libraries too.
-    let mut ld = std::ffi::OsString::from(prefix.join("lib"));
-    if let Some(old) = std::env::var_os("LD_LIBRARY_PATH") {
-        ld.push(":");
-        ld.push(old);
-    }
-    let o = run(Command::new(&exe).env("LD_LIBRARY_PATH", ld));
+    assert_host_links_soname(&exe, &prefix);
+    let o = run(without_library_path(&mut Command::new(&exe), &prefix));
     let d = max_diff(&parse_history(&o.stdout), &rust_elastic_history(4.0));
-    println!("Fortran (pkg-config) vs Rust: max |diff| = {d:e}");
+    println!(
+        "Fortran (pkg-config, {}) vs Rust: max |diff| = {d:e}",
+        library_path_note()
+    );
     assert!(d <= 1e-12, "Fortran and Rust differ by {d}");
+}
+
+#[test]
+fn c_host_built_with_pkg_config_runs_without_library_path() {
+    let prefix = install("ffi_pkg_c");
+    let libs = pkg_config(&prefix, &["--libs"]);
+    let rpath = format!("-Wl,-rpath,{}", prefix.join("lib").display());
+    assert!(libs.contains(&rpath), "pkg-config --libs: {libs:?}");
+    // The documented variable without the run path.
+    let plain = pkg_config(&prefix, &["--variable=libs_no_rpath"]);
+    assert!(
+        plain.iter().any(|f| f == "-lnspfem") && !plain.contains(&rpath),
+        "{plain:?}"
+    );
+    let exe = prefix.parent().unwrap().join("vibration_c");
+    run(Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"])
+        .arg(root().join("examples/c/vibration.c"))
+        .args(pkg_config(&prefix, &["--cflags"]))
+        .args(&libs)
+        .args(["-lm", "-o"])
+        .arg(&exe));
+    assert_host_links_soname(&exe, &prefix);
+    let o = run(without_library_path(&mut Command::new(&exe), &prefix));
+    let d = max_diff(&parse_history(&o.stdout), &rust_elastic_history(4.0));
+    println!(
+        "C (pkg-config, {}) vs Rust: max |diff| = {d:e}",
+        library_path_note()
+    );
+    assert!(d <= 1e-12, "C and Rust differ by {d}");
+}
+
+/// A C host built with `find_package(nspfem)` and installed with CMake
+/// (which replaces the run path it manages by the empty `INSTALL_RPATH`)
+/// runs from its build folder and from where it is installed, without
+/// `LD_LIBRARY_PATH`: the package's run path stays. With `NSPFEM_RPATH`
+/// OFF the installed host has none and does not start, until it sets
+/// `INSTALL_RPATH` to `nspfem_LIBRARY_DIR` as the package file documents.
+#[test]
+fn c_host_installed_with_cmake_runs_without_library_path() {
+    let prefix = install("ffi_pkg_cmake_install");
+    let work = prefix.parent().unwrap().to_path_buf();
+    let src = work.join("host");
+    std::fs::create_dir_all(&src).unwrap();
+    std::fs::write(
+        src.join("CMakeLists.txt"),
+        format!(
+            "cmake_minimum_required(VERSION 3.16)\n\
+             project(host C)\n\
+             option(SET_INSTALL_RPATH \"\" OFF)\n\
+             find_package(nspfem 0.1 REQUIRED)\n\
+             add_executable(vibration \"{}\")\n\
+             target_link_libraries(vibration PRIVATE nspfem::nspfem m)\n\
+             if(SET_INSTALL_RPATH)\n\
+             \x20 set_target_properties(vibration PROPERTIES INSTALL_RPATH \"${{nspfem_LIBRARY_DIR}}\")\n\
+             endif()\n\
+             install(TARGETS vibration DESTINATION bin)\n",
+            root().join("examples/c/vibration.c").display()
+        ),
+    )
+    .unwrap();
+    let want = rust_elastic_history(4.0);
+    let cases = [
+        ("default", vec![], true),
+        ("no_rpath", vec!["-DNSPFEM_RPATH=OFF"], false),
+        (
+            "no_rpath_install_rpath",
+            vec!["-DNSPFEM_RPATH=OFF", "-DSET_INSTALL_RPATH=ON"],
+            true,
+        ),
+    ];
+    for (name, args, installed_runs) in cases {
+        let build = work.join(format!("build_{name}"));
+        let dest = work.join(format!("installed_{name}"));
+        run(Command::new("cmake")
+            .arg("-S")
+            .arg(&src)
+            .arg("-B")
+            .arg(&build)
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", prefix.display()))
+            .arg("-DCMAKE_BUILD_TYPE=Release")
+            .args(&args));
+        run(Command::new("cmake").arg("--build").arg(&build));
+        run(Command::new("cmake")
+            .arg("--install")
+            .arg(&build)
+            .arg("--prefix")
+            .arg(&dest));
+        let built = build.join("vibration");
+        let installed = dest.join("bin/vibration");
+        // The build folder: CMake's own run path, and the package's.
+        let o = run(without_library_path(&mut Command::new(&built), &prefix));
+        let d = max_diff(&parse_history(&o.stdout), &want);
+        assert!(d <= 1e-12, "{name}: the built C host differs by {d}");
+        let o = without_library_path(&mut Command::new(&installed), &prefix)
+            .output()
+            .unwrap();
+        if installed_runs {
+            assert_host_links_soname(&installed, &prefix);
+            assert!(
+                o.status.success(),
+                "{name}: the installed host failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            let d = max_diff(&parse_history(&o.stdout), &want);
+            println!(
+                "C (find_package, {name}, installed, {}) vs Rust: max |diff| = {d:e}",
+                library_path_note()
+            );
+            assert!(d <= 1e-12, "{name}: the installed C host differs by {d}");
+        } else {
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                !o.status.success() && err.contains(&soname()),
+                "{name}: the installed host without a run path: {}, {err}",
+                o.status
+            );
+            println!("C (find_package, {name}, installed): {}", err.trim());
+        }
+    }
 }
 
 /// Every function of the header has a `bind(c)` interface in the Fortran

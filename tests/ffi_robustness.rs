@@ -528,7 +528,7 @@ fn unknown_names_indices_and_libraries_are_rejected() {
     let mut g = 5;
     expect(
         nspfem_model_material_index(m, c"rock".as_ptr(), &mut g),
-        nspfem_status::InvalidInput,
+        nspfem_status::UnknownName,
         &["rock", "bar"],
     );
     assert_eq!(g, 5);

@@ -33,6 +33,9 @@ const REL_TOL: f64 = 1e-12;
 mod rng_common;
 use rng_common::SplitMix64;
 
+#[path = "cgal/degenerate.rs"]
+mod degenerate;
+
 // ---------------------------------------------------------------------------
 // Node clouds.
 
@@ -823,5 +826,135 @@ fn regular_grid_with_notch_and_hole_keeps_the_same_region_as_cgal() {
             mesh.delaunay_triangles().len(),
             mesh.triangles().len()
         );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The repair (`src/mesh/repair.rs`) on near-degenerate clouds, moved.
+
+/// Follows `x` moved by `motion` with `Mesh::rebuild_from` (repairs after
+/// the first step) at hysteresis `tol`, and compares every step with CGAL:
+/// both triangulations valid and Delaunay (exact predicates, the repair's
+/// up to the diagonals its hysteresis keeps), the same strictly Delaunay
+/// edges between triangles of circumradius below `α h` (when the hysteresis
+/// kept nothing), the same kept region (Σ kept areas to `REL_TOL`, boundary
+/// flags but at the vertices of kept quads) and, where no quad is
+/// cocircular, the same kept triangles. Returns (repaired steps, steps with
+/// identical kept triangles).
+fn follow_against_cgal(
+    exe: &Path,
+    name: &str,
+    mut x: Vec<[f64; 2]>,
+    h: f64,
+    tol: f64,
+    steps: usize,
+    mut motion: impl FnMut(usize, &mut [[f64; 2]]),
+) -> (usize, usize) {
+    use degenerate::{check_triangulation, orient, sorted_set};
+    let alpha = 1.5;
+    let mut prev = Mesh::build(&x, h, alpha).unwrap();
+    let mut next = Mesh::default();
+    let (mut repaired, mut same) = (0, 0);
+    for step in 0..steps {
+        motion(step, &mut x);
+        next.rebuild_from(&x, h, alpha, Some((&prev, tol))).unwrap();
+        repaired += next.repaired() as usize;
+        let what = format!("{name}, tolerance {tol:e}, step {step}");
+        let r = run_reference(exe, name, &x, h, alpha);
+        let p = |i: u32| x[i as usize];
+        let cgal: Vec<[u32; 3]> = r
+            .tris
+            .keys()
+            .map(|&[a, b, c]| {
+                if orient(p(a), p(b), p(c)) > 0.0 {
+                    [a, b, c]
+                } else {
+                    [a, c, b]
+                }
+            })
+            .collect();
+        let fc = check_triangulation(&format!("{what} (CGAL)"), &x, &cgal, 0.0, alpha * h);
+        let fr = check_triangulation(&what, &x, next.delaunay_triangles(), tol, alpha * h);
+        if fr.kept == 0 {
+            assert_eq!(
+                fr.strict_small, fc.strict_small,
+                "{what}: strictly Delaunay edges differ from CGAL's"
+            );
+        }
+        let ref_kept: std::collections::BTreeSet<[u32; 3]> = r
+            .tris
+            .iter()
+            .filter(|(_, t)| t.keep)
+            .map(|(k, _)| *k)
+            .collect();
+        let (a, b) = (
+            next.triangle_areas().iter().sum::<f64>(),
+            r.tris
+                .values()
+                .filter(|t| t.keep)
+                .map(|t| t.area)
+                .sum::<f64>(),
+        );
+        assert!(
+            (a - b).abs() <= REL_TOL * b,
+            "{what}: Σ kept areas {a:e} vs CGAL's {b:e}"
+        );
+        let differ: Vec<usize> = (0..x.len())
+            .filter(|&j| next.boundary()[j] != r.boundary[j])
+            .collect();
+        assert!(
+            differ
+                .iter()
+                .all(|&j| fr.kept_vertices.contains(&(j as u32))),
+            "{what}: boundary flags of {differ:?} differ from CGAL's"
+        );
+        if fr.kept == 0 && fr.cocircular == 0 && fc.cocircular == 0 {
+            assert_eq!(
+                sorted_set(next.triangles()),
+                ref_kept,
+                "{what}: kept triangles differ from CGAL's"
+            );
+            same += 1;
+        }
+        std::mem::swap(&mut prev, &mut next);
+    }
+    eprintln!("{name}, tolerance {tol:e}: {repaired} of {steps} steps repaired, {same} with CGAL's kept triangles");
+    (repaired, same)
+}
+
+#[test]
+fn repaired_degenerate_clouds_match_cgal() {
+    use degenerate::{close_pairs, collinear_runs, rigid, square, triangular};
+    let Some(exe) = reference_exe() else {
+        return;
+    };
+    for tol in [nspfem::mesh::DEFAULT_FLIP_HYSTERESIS, 1e-13] {
+        let h = 0.02;
+        for jitter in [0.0, 1e-15 * h] {
+            let x = triangular(50, 40, h, jitter, false, 6);
+            let name = format!("repair_triangular_{jitter:e}");
+            let (rep, same) = follow_against_cgal(exe, &name, x, h, tol, 5, rigid(h, 7));
+            assert_eq!((rep, same), (4, 5));
+        }
+        let x = square(40, 24, 0.125, 0.0, 1);
+        let (rep, _) = follow_against_cgal(
+            exe,
+            "repair_square_exact",
+            x,
+            0.125,
+            tol,
+            5,
+            rigid(0.125, 2),
+        );
+        assert_eq!(rep, 4);
+        let x = square(50, 40, h, 1e-15 * h, 4);
+        let (rep, _) = follow_against_cgal(exe, "repair_square_jitter", x, h, tol, 5, rigid(h, 5));
+        assert_eq!(rep, 4);
+        let (x, h) = collinear_runs(11);
+        let (rep, _) = follow_against_cgal(exe, "repair_collinear", x, h, tol, 5, rigid(h, 12));
+        assert_eq!(rep, 4);
+        let (x, h, _) = close_pairs(21);
+        let (rep, _) = follow_against_cgal(exe, "repair_close_pairs", x, h, tol, 5, rigid(h, 23));
+        assert_eq!(rep, 4);
     }
 }

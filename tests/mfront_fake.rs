@@ -166,12 +166,16 @@ fn hand_written_generic_libraries() {
     println!("step after retries: {info:?}");
     assert!(info.retries >= 2, "{info:?}");
     // Always failing: the model reports node, behaviour and message, and
-    // stays where it was.
+    // stays where it was (with 12 retries allowed, the retries reach 1e-3
+    // of the CFL step first: a time-step error naming the failure).
     b.set_parameter("mode", 1.0).unwrap();
     let t = model.time();
     let e = model.step().unwrap_err();
     println!("{e}");
-    assert!(matches!(e, Error::Integration { .. }));
+    assert!(
+        matches!(e, Error::Integration { .. } | Error::TimeStep { .. }),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("always failing") && e.to_string().contains("Fake"));
     assert_eq!(model.time(), t);
     b.set_parameter("mode", 0.0).unwrap();

@@ -589,12 +589,24 @@ fn every_behaviour_of_the_library_loads_or_says_why_not() {
                     let msg = e.to_string();
                     println!("{b} ({h}): {msg}");
                     assert!(msg.contains(b.as_str()), "{msg}");
+                    if h != "PlaneStrain"
+                        && !msg.contains("has no modelling hypothesis")
+                        && !msg.contains("not supported yet")
+                    {
+                        // The solver runs plane strain only: the others are
+                        // refused, saying so (they used to run as plane strain).
+                        assert!(
+                            msg.contains("not implemented by the nspfem solver"),
+                            "{msg}"
+                        );
+                    }
                 }
             }
         }
     }
+    // Every behaviour of the library that nspfem can run, for PlaneStrain.
     assert!(
-        loaded >= 30,
-        "only {loaded} behaviour/hypothesis pairs loaded"
+        loaded >= 18,
+        "only {loaded} behaviours loaded for PlaneStrain"
     );
 }

@@ -269,3 +269,17 @@ fn a_malformed_gmsh_file_is_named_as_such() {
         "{err}"
     );
 }
+
+#[test]
+fn probes_select_on_the_scenario_positions_after_settle() {
+    // A probe on the top line used to select nothing once [settle] had moved
+    // the nodes ("node set `top` selects no node").
+    let text = format!(
+        "gravity = [0.0, -10.0]\n{GOOD}\n[node_sets]\ntop = {{ y = 1.0 }}\nbase = {{ y = 0.0 }}\n\
+         [[velocity]]\nnodes = \"base\"\nvx = 0.0\nvy = 0.0\n\
+         [settle]\nduration = 0.2\n\
+         [[probes]]\nname = \"top_uy\"\nnodes = \"top\"\nquantity = \"uy\"\n"
+    );
+    let (ok, err) = run("settled_probe", &text);
+    assert!(ok, "{err}");
+}

@@ -83,9 +83,21 @@ fn new_handle(b: Arc<dyn Behaviour>) -> *mut nspfem_behaviour {
     Box::into_raw(Box::new(nspfem_behaviour { inner: b }))
 }
 
-/// Creates the built-in behaviour named `name` (`"elastic"`: YoungModulus
-/// (Pa), PoissonRatio; `"mises_voce"`: von Mises plasticity with Voce
-/// hardening) and writes a new handle to `*out`.
+/// Creates the built-in behaviour named `name` and writes a new handle to
+/// `*out`:
+/// - `"elastic"`: isotropic linear elasticity; material properties
+///   `YoungModulus` (Pa), `PoissonRatio`; no internal state.
+/// - `"mises_voce"`: von Mises plasticity with Voce hardening or softening
+///   `R(p) = R∞ + (R0 − R∞) exp(−b p)`; material properties `YoungModulus`
+///   (Pa), `PoissonRatio`, `InitYieldStress` (R0, von Mises stress, Pa),
+///   `ResidualYieldStress` (R∞, Pa), `SoftenExponent` (b); internal state
+///   `ElasticStrain` (4 components), `EquivalentPlasticStrain` (p).
+///
+/// Both are small-strain laws in MFront's conventions: the gradient is the
+/// total strain accumulated from the nodal strain increments `B̃ Δu` of the
+/// current mesh (an updated-Lagrangian, hypoelastic-like measure: no
+/// objective rotation of the stress under large deformation, as in the
+/// paper), the stress the Cauchy stress.
 ///
 /// Reads `name` (NUL-terminated). On success `*out` owns a handle to be freed
 /// with `nspfem_behaviour_free`; on failure (`NSPFEM_STATUS_UNKNOWN_NAME`,
@@ -281,6 +293,27 @@ pub extern "C" fn nspfem_behaviour_parameter_default(
             )
         })?;
         write_out!(value, p.default);
+        Ok(())
+    }}
+}
+
+/// Writes to `*value` the current value of the parameter `name`
+/// (NUL-terminated): the last value set through
+/// `nspfem_behaviour_set_parameter` on this handle, else the library's
+/// default. `NSPFEM_STATUS_UNKNOWN_NAME` (listing the parameters) for a name
+/// the behaviour does not have; `*value` is then not written.
+#[no_mangle]
+pub extern "C" fn nspfem_behaviour_parameter_value(
+    behaviour: *const nspfem_behaviour,
+    name: *const c_char,
+    value: *mut f64,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let b = try_ref!(behaviour, "behaviour");
+        let name = try_str!(name, "name");
+        let value = check_out!(value, "value");
+        let v = crate::material::parameter_value(b.inner.as_ref(), name)?;
+        write_out!(value, v);
         Ok(())
     }}
 }

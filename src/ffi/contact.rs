@@ -8,7 +8,18 @@ use crate::solver::contact::{Motion, RigidBody};
 use crate::solver::OptimisationOptions;
 
 /// Contact force of the last step on one rigid body (written by
-/// `nspfem_model_get_rigid_body_reaction`).
+/// `nspfem_model_get_rigid_body_reaction`): the impulse the body gave the
+/// material over the last committed step divided by that step's length
+/// (`nspfem_model_dt` before it), summed over the nodes that received an
+/// impulse from the body in that step: those in contact with it at the end
+/// of the step and those released in it (the first half of the step still
+/// carried their last contact's push). Each node's impulse is split on its
+/// contact frame (the face it touches, or a released node's last face):
+/// `(fx, fy)` is exactly the vector sum of those normal and tangential parts,
+/// each node's normal part is ≥ 0 and its tangential part at most `friction`
+/// times it. Always finite (a step whose reaction would not be fails with
+/// `NSPFEM_STATUS_INVALID_INPUT` and is rolled back). Zero before the first
+/// step and after a step without contact.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct nspfem_reaction {
@@ -17,9 +28,10 @@ pub struct nspfem_reaction {
     pub fx: f64,
     /// Force exerted by the body on the material, y component, N/m.
     pub fy: f64,
-    /// Sum of the normal components (≥ 0: pressing), N/m.
+    /// Sum of the nodes' normal parts (≥ 0: pressing), N/m; see below.
     pub normal: f64,
-    /// Sum of the tangential components, N/m.
+    /// Sum of the nodes' tangential parts (along each contact face's
+    /// direction), N/m; |tangential| ≤ friction × normal.
     pub tangential: f64,
     /// Nodes in contact at the end of the step.
     pub contacts: usize,

@@ -43,10 +43,22 @@ pub enum nspfem_status {
     /// An internal error (a caught panic); please report it.
     Panic = 13,
     /// A checkpoint file is not an nspfem checkpoint, is truncated,
-    /// corrupted, of another format version, or does not fit together (the
-    /// message says which); a behaviour's library changed since it was
-    /// written gives `NSPFEM_STATUS_LIBRARY`.
+    /// corrupted, of another format version, or does not fit together, or a
+    /// behaviour cannot be loaded again as it was (its library changed since
+    /// the checkpoint was written, or is gone); the message says which.
     Checkpoint = 14,
+    /// The time step fell below its floor (`nspfem_model_set_step_limits`,
+    /// by default 1e-6 of the initial step, or 1e-3 of the step's own for a
+    /// retry); the message names the triangle that sets it (its nodes) or
+    /// the behaviour failure that shrank it, and the time. The model is as
+    /// before the step.
+    TimeStep = 15,
+    /// A call took the most steps it may (`nspfem_model_set_step_limits`);
+    /// the model is as after the last completed step.
+    StepLimit = 16,
+    /// The host's callback (`nspfem_model_set_step_callback`) asked to stop;
+    /// the model is as after the last completed step.
+    Cancelled = 17,
 }
 
 /// A failure: a status and its message.
@@ -75,22 +87,30 @@ impl Failure {
     }
 }
 
+/// The status of an error.
+fn status_of(e: &Error) -> nspfem_status {
+    match e {
+        Error::InvalidInput { .. } => nspfem_status::InvalidInput,
+        Error::Length { .. } => nspfem_status::InvalidLength,
+        Error::Node { .. } => nspfem_status::InvalidNode,
+        Error::UnknownName { .. } | Error::UnknownMaterial { .. } => nspfem_status::UnknownName,
+        Error::MissingProperty { .. } => nspfem_status::MissingProperty,
+        Error::Mesh(_) => nspfem_status::Mesh,
+        Error::Integration { .. } => nspfem_status::Integration,
+        Error::NonFinite { .. } => nspfem_status::NonFinite,
+        Error::Library { .. } => nspfem_status::Library,
+        Error::Checkpoint { .. } => nspfem_status::Checkpoint,
+        Error::TimeStep { .. } => nspfem_status::TimeStep,
+        Error::StepLimit { .. } => nspfem_status::StepLimit,
+        Error::Cancelled { .. } => nspfem_status::Cancelled,
+        Error::RunStopped { source, .. } => status_of(source),
+        Error::Io { .. } | Error::Output { .. } | Error::Scenario { .. } => nspfem_status::Io,
+    }
+}
+
 impl From<Error> for Failure {
     fn from(e: Error) -> Failure {
-        let status = match &e {
-            Error::InvalidInput { .. } => nspfem_status::InvalidInput,
-            Error::Length { .. } => nspfem_status::InvalidLength,
-            Error::Node { .. } => nspfem_status::InvalidNode,
-            Error::UnknownName { .. } => nspfem_status::UnknownName,
-            Error::MissingProperty { .. } => nspfem_status::MissingProperty,
-            Error::Mesh(_) => nspfem_status::Mesh,
-            Error::Integration { .. } => nspfem_status::Integration,
-            Error::NonFinite { .. } => nspfem_status::NonFinite,
-            Error::Library { .. } => nspfem_status::Library,
-            Error::Checkpoint { .. } => nspfem_status::Checkpoint,
-            Error::Io { .. } | Error::Output { .. } | Error::Scenario { .. } => nspfem_status::Io,
-        };
-        Failure::new(status, e.to_string())
+        Failure::new(status_of(&e), e.to_string())
     }
 }
 
@@ -160,6 +180,9 @@ pub extern "C" fn nspfem_status_name(status: i32) -> *const c_char {
             12 => c"NSPFEM_STATUS_BUFFER_TOO_SMALL",
             13 => c"NSPFEM_STATUS_PANIC",
             14 => c"NSPFEM_STATUS_CHECKPOINT",
+            15 => c"NSPFEM_STATUS_TIME_STEP",
+            16 => c"NSPFEM_STATUS_STEP_LIMIT",
+            17 => c"NSPFEM_STATUS_CANCELLED",
             _ => c"NSPFEM_STATUS_UNKNOWN",
         };
         s.as_ptr()

@@ -15,7 +15,11 @@
 //!
 //! Threading: a model (and everything reached through it) may be used from one
 //! thread at a time; different models may be used from different threads at
-//! once. Behaviour handles may be shared between threads (parameters of an
+//! once. The per-node work of a step (behaviour integration, strains, forces,
+//! mesh) runs on nspfem's internal thread pool (rayon's global pool, shared by
+//! every model of the process), as many threads as cores by default; set the
+//! environment variable `RAYON_NUM_THREADS` (e.g. to 1 in a host that runs one
+//! model per core itself) before the first step. Behaviour handles may be shared between threads (parameters of an
 //! MFront library are global to the library).
 //!
 //! This layer holds no physics. The header `include/nspfem.h` is generated from
@@ -34,14 +38,18 @@ mod macros;
 pub mod behaviour;
 pub mod checkpoint;
 pub mod contact;
+pub mod control;
 pub mod error;
 pub mod model;
+pub mod query;
 
 pub use behaviour::*;
 pub use checkpoint::*;
 pub use contact::*;
+pub use control::*;
 pub use error::*;
 pub use model::*;
+pub use query::*;
 
 /// Major version of the library (the `x` of `x.y.z`).
 pub const NSPFEM_VERSION_MAJOR: u32 = 0;
@@ -71,7 +79,10 @@ pub(crate) fn check_len(name: &str, found: usize, expected: usize) -> Result<(),
 
 /// Writes `s` NUL-terminated into `buf` (`buf_len` bytes) when it fits and
 /// stores the bytes needed (with the NUL) in `*required` when non-NULL.
-/// `buf` may be NULL when `buf_len` is 0 (a query of the length).
+/// `buf` may be NULL when `buf_len` is 0 (a query of the length). A NULL
+/// `buf` with a non-zero `buf_len` fails before anything is written; a
+/// buffer too small fails with `NSPFEM_STATUS_BUFFER_TOO_SMALL` and, as its
+/// one documented exception to the out-argument rule, writes `*required`.
 pub(crate) fn write_name(
     s: &str,
     buf: *mut std::os::raw::c_char,
@@ -79,14 +90,18 @@ pub(crate) fn write_name(
     required: *mut usize,
 ) -> Result<(), error::Failure> {
     let need = s.len() + 1;
-    if !required.is_null() {
-        // SAFETY: non-null; the caller guarantees a writable `size_t`.
-        unsafe { required.write(need) };
-    }
+    let write_required = || {
+        if !required.is_null() {
+            // SAFETY: non-null; the caller guarantees a writable `size_t`.
+            unsafe { required.write(need) };
+        }
+    };
     if buf.is_null() && buf_len == 0 {
+        write_required();
         return Ok(());
     }
     let out = try_slice_mut!(buf as *mut u8, buf_len, "buf");
+    write_required();
     if buf_len < need {
         return Err(error::Failure::new(
             error::nspfem_status::BufferTooSmall,

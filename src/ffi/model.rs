@@ -93,9 +93,18 @@ fn check_dof(dof: u32) -> Result<usize, Failure> {
 /// `spacing` (m, > 0) and alpha-shape parameter `alpha` (> 0, usually
 /// `NSPFEM_DEFAULT_ALPHA`), and writes a new handle to `*out`.
 ///
+/// `spacing` is the characteristic node spacing h: the alpha-shape filter
+/// drops every Delaunay triangle whose circumradius is at least `alpha · h`
+/// (that is what separates bodies and shapes the free surface: too small an
+/// h tears the material apart, too large an h bridges gaps), and nodes
+/// closer than 1e-6 h are refused. It does not set the time step directly:
+/// `Δt = cfl · h_min / c`, with h_min the smallest altitude of the kept
+/// triangles and c the largest P-wave speed of the materials.
+///
 /// The initial mesh is built now. Fails for non-finite coordinates, coinciding
-/// nodes, fewer than three non-collinear nodes, or a node in no triangle kept
-/// by the alpha filter (the message names the node). `xy` is copied, not kept.
+/// or nearly coinciding nodes, fewer than three non-collinear nodes, or a node
+/// in no triangle kept by the alpha filter (the message names the node). `xy`
+/// is copied, not kept.
 /// On success `*out` owns a handle to be freed with `nspfem_model_free`; on
 /// failure it is not written.
 #[no_mangle]
@@ -281,7 +290,8 @@ pub extern "C" fn nspfem_model_add_material_per_node(
     }}
 }
 
-/// Writes to `*group` the index of the material named `name`.
+/// Writes to `*group` the index of the material named `name`
+/// (`NSPFEM_STATUS_UNKNOWN_NAME`, listing the model's materials, otherwise).
 #[no_mangle]
 pub extern "C" fn nspfem_model_material_index(
     model: *const nspfem_model,
@@ -298,7 +308,7 @@ pub extern "C" fn nspfem_model_material_index(
     }}
 }
 
-fn check_group(m: &Model, group: usize) -> Result<(), Failure> {
+pub(crate) fn check_group(m: &Model, group: usize) -> Result<(), Failure> {
     if group < m.materials().len() {
         Ok(())
     } else {
@@ -625,16 +635,23 @@ pub extern "C" fn nspfem_model_advance_to(
     }}
 }
 
-/// Settles the model before its run (see the Rust `Model::settle`):
-/// `duration` s of dynamics under the gravity `(gx, gy)` (m/s²) when
-/// `use_gravity` is non-zero, else under the model's gravity, with every
-/// free nodal velocity scaled by `1 − damping` after each step, rigid bodies
-/// held and prescribed velocities held at zero; then the settled state is
-/// the initial state (time and step count back to their values before the
-/// call, displacements and velocities zero, gravity back). Writes the
-/// number of settling steps to `*steps` when `steps` is not NULL. Only
-/// before the first step; `damping` in (0, 1). On failure the model is as
-/// before the call.
+/// Settles the model before its run, to start a gravity or contact problem
+/// from equilibrium instead of from a stress-free body dropped into place:
+/// `duration` s (> 0) of the ordinary explicit dynamics under the gravity
+/// `(gx, gy)` (m/s²) when `use_gravity` is non-zero, else under the model's
+/// gravity, with every free nodal velocity multiplied by `1 − damping` after
+/// each step (dynamic relaxation; `damping` in (0, 1), e.g. 0.02), the rigid
+/// bodies held where they are and the prescribed velocities held at zero.
+/// Then the settled state becomes the initial state: the time and the step
+/// count go back to their values before the call, the displacements and
+/// velocities to zero (prescribed velocities to their prescribed values), the
+/// settled positions become the initial positions, gravity goes back to the
+/// model's and the rigid bodies' accumulated impulses to zero; the stresses,
+/// internal state variables, the work of the stresses and the resting
+/// contacts are kept. Only before the first step. Bounded like
+/// `nspfem_model_advance_to` (time-step floor, step limit, step callback).
+/// Writes the number of settling steps to `*steps` when `steps` is not NULL.
+/// On failure the model is as before the call.
 #[no_mangle]
 pub extern "C" fn nspfem_model_settle(
     model: *mut nspfem_model,

@@ -497,10 +497,13 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         Some(st) => st.x0.clone(),
         None => model.positions().to_vec(),
     };
+    // Probes select their nodes on the scenario's own node positions, as
+    // materials and boundary conditions do (not on the settled ones).
+    let x_scenario = s.nodes()?;
     let probes: Vec<Probe> = s
         .probes
         .iter()
-        .map(|p| Probe::new(s, p, &x0))
+        .map(|p| Probe::new(s, p, &x_scenario))
         .collect::<Result<_>>()?;
     for (p, spec) in probes.iter().zip(&s.probes) {
         if spec.quantity == "equivalent_plastic_strain" {
@@ -668,9 +671,32 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             .is_some_and(|f| f.load(Ordering::SeqCst))
     };
     let mut stopped = false;
+    let max_steps = model.options().max_steps_per_call;
     'events: for (k, &(t_next, is_output)) in events.iter().enumerate().skip(events_done) {
         while model.time() < t_next * (1.0 - 1e-12) {
-            model.step_capped(t_next - model.time())?;
+            let stepped = if model.steps() >= max_steps {
+                Err(Error::StepLimit {
+                    call: format!("the run of `{}`", s.path.display()),
+                    limit: format!("[time] max_steps = {max_steps}"),
+                    steps: model.steps(),
+                    time: model.time(),
+                    dt: model.dt(),
+                })
+            } else {
+                model.step_capped(t_next - model.time())
+            };
+            if let Err(e) = stepped {
+                // Keep what was computed: the model is as before the step.
+                let history_path = out_dir.join("history.csv");
+                history.write_csv(&history_path)?;
+                save(&model, &history, &front_series, &vtk, &snapshots, k)?;
+                return Err(Error::RunStopped {
+                    source: Box::new(e),
+                    time: model.time(),
+                    history: history_path.display().to_string(),
+                    checkpoint: checkpoint_path.display().to_string(),
+                });
+            }
             if model.steps() % 20 == 0 {
                 let el = wall.elapsed().as_secs_f64().max(1e-9);
                 bar.set_position((model.time() * 1000.0) as u64);

@@ -10,7 +10,8 @@
 //! [[geometry]] type = "rectangle" origin = [x, y] size = [lx, ly] (lattice = "square"|"triangular")
 //!              type = "polygon" points = [[x, y], ...] (lattice)
 //!              type = "gmsh" file = "nodes.msh"
-//! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor
+//! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor,
+//!             dt_min_ratio = 1e-6 (floor of Δt/Δt₀), max_steps = 1e7 (of the run)
 //! [node_sets] name = { x = .., y = .., x_min = .., x_max = .., y_min = .., y_max = .. }  or a list of such boxes (union)
 //! [[materials]] name, behaviour, density (kg/m³), nodes = "set" (default all), wave_speed (m/s, optional)
 //!               equivalent_plastic_strain = "ISV name" (shown as `equivalent_plastic_strain`)
@@ -175,6 +176,14 @@ pub struct TimeSpec {
     /// Time-step factor of a retry.
     #[serde(default)]
     pub retry_factor: Option<f64>,
+    /// Floor of the time step as a fraction of the initial one (default
+    /// 1e-6; 0: none): below it the run stops with an error naming the
+    /// triangle or behaviour failure that set it.
+    #[serde(default)]
+    pub dt_min_ratio: Option<f64>,
+    /// The most steps the run (and `[settle]`) may take (default 10⁷).
+    #[serde(default)]
+    pub max_steps: Option<u64>,
 }
 
 fn default_cfl() -> f64 {
@@ -607,13 +616,20 @@ impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut s: Scenario = toml::from_str(&text).map_err(|e| Error::Scenario {
+        Scenario::parse(&text, path)
+    }
+
+    /// Parses and checks the text of a scenario file; `path` is where it
+    /// comes from (messages name it, relative files resolve against its
+    /// folder). Reads no file.
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| Error::Scenario {
             path: path.to_path_buf(),
             what: e.to_string(),
         })?;
         s.path = path.to_path_buf();
         s.digest =
-            sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&text)).into();
+            sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(text)).into();
         s.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         s.check()?;
         Ok(s)
@@ -826,6 +842,12 @@ impl Scenario {
         }
         if let Some(f) = self.time.retry_factor {
             opts.retry_factor = f;
+        }
+        if let Some(r) = self.time.dt_min_ratio {
+            opts.dt_min_ratio = r;
+        }
+        if let Some(n) = self.time.max_steps {
+            opts.max_steps_per_call = n;
         }
         model
             .set_options(opts)

@@ -53,6 +53,10 @@ pub struct MaterialGroup {
     plastic_strain: Option<(String, usize)>,
 }
 
+/// The largest P-wave speed a material may have, m/s: a faster one is a
+/// units mistake (and would make the time step vanishingly small).
+pub const MAX_WAVE_SPEED: f64 = 1e5;
+
 /// The internal state variable shown as the equivalent plastic strain when
 /// none is named.
 pub const DEFAULT_PLASTIC_STRAIN_VARIABLE: &str = "EquivalentPlasticStrain";
@@ -157,6 +161,17 @@ impl MaterialGroup {
         for i in 0..self.nodes.len() {
             let mp = &self.material_properties[i * mp_n..(i + 1) * mp_n];
             match self.behaviour.wave_speed(mp, self.density[i]) {
+                Some((c, _)) if c > MAX_WAVE_SPEED => {
+                    return Err(Error::invalid(format!(
+                        "material `{}`: the P-wave speed at group node {i} (global node {}) is \
+                         {} m/s, above {} m/s (18 km/s is diamond's): check the units of the \
+                         elastic properties (Pa) and of the density (kg/m³)",
+                        self.name,
+                        self.nodes[i],
+                        crate::error::num(c),
+                        crate::error::num(MAX_WAVE_SPEED)
+                    )))
+                }
                 Some((c, src)) if c.is_finite() && c > 0.0 => {
                     c_max = c_max.max(c);
                     self.wave_speed_source = src;
@@ -169,12 +184,11 @@ impl MaterialGroup {
                 )))
                 }
                 None => {
-                    return Err(Error::invalid(format!(
-                        "material `{}`: behaviour `{}` reports no wave speed; give one \
-                         (`wave_speed`, m/s) for the time step",
-                        self.name,
-                        self.behaviour.info().name
-                    )))
+                    // Given later by the host (set_wave_speed); the solver
+                    // refuses to step until then.
+                    self.wave_speed = 0.0;
+                    self.wave_speed_source = WaveSpeedSource::Unknown;
+                    return Ok(());
                 }
             }
         }
@@ -182,12 +196,30 @@ impl MaterialGroup {
         Ok(())
     }
 
+    /// Fails when the group has no wave speed yet (a behaviour that reports
+    /// none, and none was given with [`Self::set_wave_speed`]).
+    pub fn check_wave_speed(&self) -> Result<()> {
+        if self.wave_speed_source != WaveSpeedSource::Unknown {
+            return Ok(());
+        }
+        Err(Error::invalid(format!(
+            "material `{}`: behaviour `{}` reports no wave speed (no YoungModulus and \
+             PoissonRatio, no @SpeedOfSound), so the time step cannot be set; give the P-wave \
+             speed in m/s: `wave_speed = …` in its [[materials]] entry, \
+             nspfem_model_set_wave_speed from C, MaterialGroup::set_wave_speed from Rust",
+            self.name,
+            self.behaviour.info().name
+        )))
+    }
+
     /// Overrides the wave speed used for the time step, m/s.
     pub fn set_wave_speed(&mut self, c: f64) -> Result<()> {
-        if !(c.is_finite() && c > 0.0) {
+        if !(c.is_finite() && c > 0.0 && c <= MAX_WAVE_SPEED) {
             return Err(Error::invalid(format!(
-                "material `{}`: wave speed must be positive, got {c}",
-                self.name
+                "material `{}`: wave speed must be positive and at most {} m/s, got {}",
+                self.name,
+                crate::error::num(MAX_WAVE_SPEED),
+                crate::error::num(c)
             )));
         }
         self.wave_speed = c;

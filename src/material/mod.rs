@@ -339,6 +339,8 @@ pub enum WaveSpeedSource {
     SpeedOfSound,
     /// Given by the user.
     User,
+    /// Not known yet: the behaviour reports none and none was given.
+    Unknown,
 }
 
 /// Where a behaviour comes from, so that it can be loaded again (what a
@@ -444,6 +446,30 @@ pub trait Behaviour: Send + Sync + fmt::Debug {
                 .join(", "),
         })
     }
+}
+
+/// The current value of parameter `name` of `b`: the last one set through
+/// [`Behaviour::set_parameter`], else its default.
+pub fn parameter_value(b: &dyn Behaviour, name: &str) -> Result<f64> {
+    if let Some((_, v)) = b.parameter_values().into_iter().find(|(n, _)| n == name) {
+        return Ok(v);
+    }
+    let info = b.info();
+    info.parameters
+        .iter()
+        .find(|p| p.name == name)
+        .map(|p| p.default)
+        .ok_or_else(|| Error::UnknownName {
+            behaviour: info.name.clone(),
+            kind: "parameter".into(),
+            name: name.to_string(),
+            valid: info
+                .parameters
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
 
 /// The behaviour of a material group read back from a checkpoint before the

@@ -84,6 +84,8 @@ pub struct Mesh {
     patch_transpose: Vec<usize>,
     /// Smallest altitude of the kept triangles, m.
     h_min: f64,
+    /// The kept triangle with the smallest altitude.
+    h_min_triangle: usize,
     #[serde(skip)]
     last_triangulation: std::time::Duration,
     flips: usize,
@@ -281,6 +283,7 @@ impl Mesh {
                 let hm = 2.0 * a / longest_edge(x, t);
                 if hm < self.h_min {
                     self.h_min = hm;
+                    self.h_min_triangle = self.triangles.len() - 1;
                 }
             }
         }
@@ -519,6 +522,10 @@ impl Mesh {
     /// Smallest altitude over the kept triangles, m.
     pub fn h_min(&self) -> f64 {
         self.h_min
+    }
+    /// The nodes of the kept triangle whose altitude is [`Mesh::h_min`].
+    pub fn h_min_triangle(&self) -> Option<[u32; 3]> {
+        self.triangles.get(self.h_min_triangle).copied()
     }
     /// `true` when node `j` belongs to no kept triangle.
     pub fn is_isolated(&self, j: usize) -> bool {

@@ -102,8 +102,23 @@ fn flush(v: f64) -> f64 {
     }
 }
 
+/// Twice the signed area of `abc`, with the exact sign (the adaptive exact
+/// predicate of the `robust` crate, the one spade uses): positive when `abc`
+/// is counter-clockwise, zero exactly when the three points are collinear.
+/// Only the sign is used.
 pub(crate) fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+    robust::orient2d(coord(a), coord(b), coord(c))
+}
+
+/// Positive when `d` lies strictly inside the circumcircle of the
+/// counter-clockwise triangle `abc`, negative outside, zero exactly when the
+/// four points are cocircular (adaptive exact predicate of `robust`).
+pub(crate) fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    robust::incircle(coord(a), coord(b), coord(c), coord(d))
+}
+
+fn coord(p: [f64; 2]) -> robust::Coord<f64> {
+    robust::Coord { x: p[0], y: p[1] }
 }
 
 /// Indices of nodes that coincide exactly with an earlier node, as

@@ -228,21 +228,44 @@ pub struct RigidBody {
     bbox: [f64; 4],
 }
 
-/// Contact force of one step on one rigid body.
+/// Contact force of one step on one rigid body: the impulse the body gave
+/// the material over the step, divided by the step's length. The nodes it
+/// is summed over are those that received an impulse from the body in the
+/// step: the nodes in contact with it at the end of the step (the first
+/// half-kick of their contact acceleration and the end-of-step correction)
+/// and the nodes released in the step (the first half-kick of their last
+/// contact). Each node's impulse is split on its contact frame (the face it
+/// touches, or for a released node the face of its last contact), so
+/// `force` is exactly the vector sum of the `normal` and `tangential` parts
+/// of every node; each node's normal part is ≥ 0 and its tangential part at
+/// most `friction` times it, so `normal ≥ 0` and `|tangential| ≤ μ·normal`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reaction {
     /// Total force exerted by the body on the material, N/m (mean over the
     /// step). The force on the body is its opposite.
     pub force: [f64; 2],
-    /// Sum of the normal components (`f·n`, ≥ 0: pressing), N/m.
+    /// Sum of the nodes' normal parts (≥ 0: pressing), N/m.
     pub normal: f64,
-    /// Sum of the tangential components (`f·t` along each segment's
-    /// tangent), N/m.
+    /// Sum of the nodes' tangential parts (along each contact face's
+    /// tangent, the face's direction), N/m.
     pub tangential: f64,
     /// Number of nodes in contact at the end of the step.
     pub contacts: usize,
     /// Number of nodes moved back onto the surface in the step.
     pub pushed: usize,
+}
+
+impl Reaction {
+    /// Adds the body's impulse on a node of mass `m` over a step of `dt`,
+    /// given by its normal and tangential parts `jn`, `jt` (velocity
+    /// changes, m/s) on the contact frame `(n, t)`.
+    fn add(&mut self, m: f64, jn: f64, jt: f64, dt: f64, n: [f64; 2], t: [f64; 2]) {
+        let (fn_, ft) = (m * jn / dt, m * jt / dt);
+        self.force[0] += fn_ * n[0] + ft * t[0];
+        self.force[1] += fn_ * n[1] + ft * t[1];
+        self.normal += fn_;
+        self.tangential += ft;
+    }
 }
 
 fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -667,10 +690,19 @@ pub struct RigidBodies {
     /// Segment of that body whose face the node touched (`u32::MAX`: a
     /// vertex or none).
     a_c_seg: Vec<u32>,
+    /// Unit normal of that contact (the frame its reaction is split on when
+    /// the node is released).
+    a_c_n: Vec<[f64; 2]>,
+    /// That contact's acceleration before it was restricted to the node's
+    /// free degrees of freedom: the push of the body, which a support takes
+    /// in part at a prescribed degree of freedom.
+    a_c_full: Vec<[f64; 2]>,
     reactions: Vec<Reaction>,
     next_a_c: Vec<[f64; 2]>,
     next_a_c_body: Vec<u32>,
     next_a_c_seg: Vec<u32>,
+    next_a_c_n: Vec<[f64; 2]>,
+    next_a_c_full: Vec<[f64; 2]>,
     next_reactions: Vec<Reaction>,
     /// Contact impulse of each body on the material since it was added.
     impulses: Vec<[f64; 2]>,
@@ -766,12 +798,18 @@ impl RigidBodies {
         self.a_c.resize(n, [0.0; 2]);
         self.a_c_body.resize(n, NONE);
         self.a_c_seg.resize(n, NONE);
+        self.a_c_n.resize(n, [0.0; 2]);
+        self.a_c_full.resize(n, [0.0; 2]);
         self.next_a_c.clear();
         self.next_a_c.resize(n, [0.0; 2]);
         self.next_a_c_body.clear();
         self.next_a_c_body.resize(n, NONE);
         self.next_a_c_seg.clear();
         self.next_a_c_seg.resize(n, NONE);
+        self.next_a_c_n.clear();
+        self.next_a_c_n.resize(n, [0.0; 2]);
+        self.next_a_c_full.clear();
+        self.next_a_c_full.resize(n, [0.0; 2]);
         let t1 = t0 + dt;
         let tol = GAP_TOLERANCE * spacing;
         let push = PUSH_DEPTH * spacing;
@@ -816,7 +854,6 @@ impl RigidBodies {
                     [0.0; 2]
                 };
                 let m = mass[j];
-                let mut impulse = c;
                 let p1 = sub(x[j], d1);
                 let p0 = sub(x_start[j], d0);
                 let outside_box = (p0[0].max(p1[0]) < bb[0])
@@ -852,7 +889,12 @@ impl RigidBodies {
                         }
                         r.pushed += 1;
                     }
-                    let vn = dot(vr, h.n);
+                    // A first half-kick of the last contact that points
+                    // into this face (the node changed faces) would be a
+                    // pull: it is undone for a node in contact, so that its
+                    // normal impulse over the step is never negative.
+                    let c_in = dot(c, h.n).min(0.0);
+                    let vn = dot(vr, h.n) - c_in;
                     if vn < 0.0 {
                         let (cn, ct) = (dot(c, h.n).max(0.0), dot(c, h.t));
                         let vt = dot(vr, h.t);
@@ -865,7 +907,11 @@ impl RigidBodies {
                             mu * jn * jt_stick.signum()
                         };
                         let dvt = jt - ct;
-                        let dv = [dvn * h.n[0] + dvt * h.t[0], dvn * h.n[1] + dvt * h.t[1]];
+                        let dvn_total = dvn - c_in;
+                        let dv = [
+                            dvn_total * h.n[0] + dvt * h.t[0],
+                            dvn_total * h.n[1] + dvt * h.t[1],
+                        ];
                         // Contact acceleration for the next step.
                         let arn = dot(sub(a[j], ab), h.n);
                         let acn = (-arn).max(0.0);
@@ -874,26 +920,29 @@ impl RigidBodies {
                         for d in 0..2 {
                             if free[d] {
                                 v[j][d] += dv[d];
-                                impulse[d] += dv[d];
                                 a[j][d] += ac[d];
                                 self.next_a_c[j][d] = ac[d];
                             }
                         }
                         self.next_a_c_body[j] = bi as u32;
                         self.next_a_c_seg[j] = h.seg;
+                        self.next_a_c_n[j] = h.n;
+                        self.next_a_c_full[j] = ac;
                         r.contacts += 1;
-                        let f = [m * impulse[0] / dt, m * impulse[1] / dt];
-                        r.normal += dot(f, h.n);
-                        r.tangential += dot(f, h.t);
-                        r.force[0] += f[0];
-                        r.force[1] += f[1];
+                        // The body's impulse on the node: what was applied
+                        // at its free degrees of freedom, and at a
+                        // prescribed one what its support took.
+                        r.add(m, jn, jt, dt, h.n, h.t);
                         continue;
                     }
                 }
-                if c != [0.0; 2] {
-                    // Released this step: the first half-kick still pushed.
-                    r.force[0] += m * c[0] / dt;
-                    r.force[1] += m * c[1] / dt;
+                if self.a_c_body[j] == bi as u32 {
+                    // Released this step: the first half-kick of its last
+                    // contact still pushed, along that contact's frame.
+                    let (n_prev, full) = (self.a_c_n[j], self.a_c_full[j]);
+                    let t_prev = tangent_of(n_prev);
+                    let half = [0.5 * dt * full[0], 0.5 * dt * full[1]];
+                    r.add(m, dot(half, n_prev), dot(half, t_prev), dt, n_prev, t_prev);
                 }
             }
             self.next_reactions[bi] = r;
@@ -928,6 +977,17 @@ impl RigidBodies {
         self.impulses.iter_mut().for_each(|i| *i = [0.0; 2]);
     }
 
+    /// The first body whose pending reaction (of the step being computed)
+    /// is not finite.
+    pub(crate) fn non_finite_reaction(&self) -> Option<usize> {
+        self.next_reactions.iter().position(|r| {
+            !(r.force[0].is_finite()
+                && r.force[1].is_finite()
+                && r.normal.is_finite()
+                && r.tangential.is_finite())
+        })
+    }
+
     /// Makes the state of the last [`RigidBodies::correct`] current.
     pub(crate) fn commit(&mut self) {
         if self.bodies.is_empty() {
@@ -936,6 +996,8 @@ impl RigidBodies {
         std::mem::swap(&mut self.a_c, &mut self.next_a_c);
         std::mem::swap(&mut self.a_c_body, &mut self.next_a_c_body);
         std::mem::swap(&mut self.a_c_seg, &mut self.next_a_c_seg);
+        std::mem::swap(&mut self.a_c_n, &mut self.next_a_c_n);
+        std::mem::swap(&mut self.a_c_full, &mut self.next_a_c_full);
         std::mem::swap(&mut self.reactions, &mut self.next_reactions);
         std::mem::swap(&mut self.impulses, &mut self.next_impulses);
     }

@@ -39,7 +39,28 @@ pub struct SolverOptions {
     /// Diagonal hysteresis of the re-meshing, radians (0: plain Delaunay at
     /// every step); see [`Mesh::rebuild_from`].
     pub flip_hysteresis: f64,
+    /// Floor of the time step as a fraction of the initial one, `Δt₀`: a step
+    /// whose CFL time step, or whose retry after a behaviour failure, would
+    /// be below `dt_min_ratio · Δt₀` fails with [`Error::TimeStep`] (naming
+    /// the triangle or the failure) instead of crawling on. 0: no floor.
+    /// Retries also stop below [`RETRY_FLOOR`] of the step's CFL time step.
+    pub dt_min_ratio: f64,
+    /// The most steps one [`Model::advance_to`] or [`Model::settle`] call
+    /// takes; more fail with [`Error::StepLimit`], the model as after the
+    /// last step.
+    pub max_steps_per_call: u64,
 }
+
+/// Default [`SolverOptions::dt_min_ratio`]: a run whose time step fell a
+/// million times below its first one is stuck (the coarse slope's runout
+/// reaches 8e-5 of Δt₀ on a sliver at the floor and goes on).
+pub const DEFAULT_DT_MIN_RATIO: f64 = 1e-6;
+
+/// A retry after a behaviour failure below this fraction of the step's CFL
+/// time step fails with [`Error::TimeStep`] instead of going on shrinking.
+pub const RETRY_FLOOR: f64 = 1e-3;
+/// Default [`SolverOptions::max_steps_per_call`].
+pub const DEFAULT_MAX_STEPS_PER_CALL: u64 = 10_000_000;
 
 impl Default for SolverOptions {
     fn default() -> Self {
@@ -49,6 +70,8 @@ impl Default for SolverOptions {
             max_retries: 5,
             retry_factor: 0.5,
             flip_hysteresis: crate::mesh::DEFAULT_FLIP_HYSTERESIS,
+            dt_min_ratio: DEFAULT_DT_MIN_RATIO,
+            max_steps_per_call: DEFAULT_MAX_STEPS_PER_CALL,
         }
     }
 }
@@ -74,6 +97,25 @@ struct Scratch {
     u: Vec<[f64; 2]>,
     v: Vec<[f64; 2]>,
     a: Vec<[f64; 2]>,
+}
+
+/// A host's function called after every step of [`Model::advance_to`] and
+/// [`Model::settle`] with the step and the number of steps taken in the
+/// call so far; it returns `false` to stop the call ([`Error::Cancelled`]).
+/// Called on the thread that steps the model.
+pub type StepHook = Arc<dyn Fn(&StepInfo, u64) -> bool + Send + Sync>;
+
+#[derive(Clone, Default)]
+struct Hook(Option<StepHook>);
+
+impl std::fmt::Debug for Hook {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "Hook(set)"
+        } else {
+            "Hook(none)"
+        })
+    }
 }
 
 /// One NSPFEM simulation.
@@ -115,6 +157,9 @@ pub struct Model {
     optimisation_failures: u64,
     last_optimisation_step: u64,
     rigid_bodies: contact::RigidBodies,
+    /// Not saved in checkpoints: the host sets it again.
+    #[serde(skip)]
+    hook: Hook,
 }
 
 const NONE: u32 = u32::MAX;
@@ -216,6 +261,7 @@ impl Model {
             optimisation_failures: 0,
             last_optimisation_step: 0,
             rigid_bodies: contact::RigidBodies::default(),
+            hook: Hook::default(),
         })
     }
 
@@ -296,15 +342,14 @@ impl Model {
         self.groups
             .iter()
             .position(|g| g.name() == name)
-            .ok_or_else(|| {
-                Error::invalid(format!(
-                    "no material named `{name}`; materials: [{}]",
-                    self.groups
-                        .iter()
-                        .map(|g| g.name())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))
+            .ok_or_else(|| Error::UnknownMaterial {
+                name: name.to_string(),
+                valid: self
+                    .groups
+                    .iter()
+                    .map(|g| g.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             })
     }
 
@@ -471,6 +516,15 @@ impl Model {
                 o.retry_factor
             )));
         }
+        if !(o.dt_min_ratio >= 0.0 && o.dt_min_ratio < 1.0) {
+            return Err(Error::invalid(format!(
+                "dt_min_ratio must be in [0, 1) (0: no floor), got {}",
+                o.dt_min_ratio
+            )));
+        }
+        if o.max_steps_per_call == 0 {
+            return Err(Error::invalid("max_steps_per_call must be at least 1"));
+        }
         if !(o.flip_hysteresis.is_finite() && o.flip_hysteresis >= 0.0) {
             return Err(Error::invalid(format!(
                 "flip_hysteresis must be a non-negative angle in radians, got {}",
@@ -512,6 +566,9 @@ impl Model {
                 node: j,
                 what: format!("at ({}, {}) has no material", self.x[j][0], self.x[j][1]),
             });
+        }
+        for g in &self.groups {
+            g.check_wave_speed()?;
         }
         self.size_scratch();
         // Initial acceleration from the initial stress.
@@ -601,6 +658,30 @@ impl Model {
     /// One step whose time step is at most `dt_cap` (s).
     pub fn step_capped(&mut self, dt_cap: f64) -> Result<StepInfo> {
         self.prepare()?;
+        let floor = self.options.dt_min_ratio * self.dt0;
+        if self.dt < floor {
+            let where_ = match self.mesh.h_min_triangle() {
+                Some(t) => {
+                    let x = |v: u32| self.x[v as usize];
+                    format!(
+                        "it is set by the triangle of nodes {}, {}, {} at ({:.6}, {:.6}), \
+                         ({:.6}, {:.6}), ({:.6}, {:.6}) with the smallest altitude {:e} m",
+                        t[0],
+                        t[1],
+                        t[2],
+                        x(t[0])[0],
+                        x(t[0])[1],
+                        x(t[1])[0],
+                        x(t[1])[1],
+                        x(t[2])[0],
+                        x(t[2])[1],
+                        self.mesh.h_min()
+                    )
+                }
+                None => "no triangle is kept".into(),
+            };
+            return Err(self.time_step_error(self.dt, where_));
+        }
         let mut dt = self.dt.min(dt_cap);
         let mut retries = 0;
         loop {
@@ -629,6 +710,25 @@ impl Model {
                     } else {
                         self.options.retry_factor
                     };
+                    // A retry below the floor (or below RETRY_FLOOR of the
+                    // step's own CFL time step), unless the step was capped
+                    // below it to land on a given time.
+                    let retry_floor = floor.max(RETRY_FLOOR * self.dt);
+                    if dt * f < retry_floor && dt * f < dt_cap {
+                        let g = &self.groups[group];
+                        let where_ = format!(
+                            "retries after the failure of behaviour `{}` at node {} ({message}) \
+                             would shrink it so",
+                            g.behaviour().info().name,
+                            g.nodes()[point]
+                        );
+                        let mut e = self.time_step_error(dt * f, where_);
+                        if let Error::TimeStep { floor, ratio, .. } = &mut e {
+                            *floor = retry_floor;
+                            *ratio = retry_floor / self.dt0;
+                        }
+                        return Err(e);
+                    }
                     dt *= f;
                     retries += 1;
                 }
@@ -642,6 +742,54 @@ impl Model {
             time: self.time,
             retries,
         })
+    }
+
+    fn time_step_error(&self, dt: f64, where_: String) -> Error {
+        Error::TimeStep {
+            time: self.time,
+            dt,
+            floor: self.options.dt_min_ratio * self.dt0,
+            ratio: self.options.dt_min_ratio,
+            dt0: self.dt0,
+            where_,
+        }
+    }
+
+    /// Sets (or with `None` removes) the function called after every step
+    /// of [`Model::advance_to`] and [`Model::settle`]; when it returns
+    /// `false` the call stops with [`Error::Cancelled`]. A function that
+    /// reads a flag set by another thread cancels a long call from there.
+    pub fn set_step_hook(&mut self, hook: Option<StepHook>) {
+        self.hook = Hook(hook);
+    }
+
+    /// Calls the step hook after step `n` of call `call`.
+    fn after_call_step(&self, call: &str, n: u64, info: &StepInfo) -> Result<()> {
+        match &self.hook.0 {
+            Some(h) if !h(info, n) => Err(Error::Cancelled {
+                call: call.into(),
+                steps: n,
+                time: self.time,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Fails when call `call` has taken `n` steps, the most it may.
+    fn check_step_limit(&self, call: &str, n: u64) -> Result<()> {
+        if n >= self.options.max_steps_per_call {
+            return Err(Error::StepLimit {
+                call: call.into(),
+                limit: format!(
+                    "max_steps_per_call = {} of SolverOptions; from C nspfem_model_set_step_limits, in a scenario [time] max_steps",
+                    self.options.max_steps_per_call
+                ),
+                steps: n,
+                time: self.time,
+                dt: self.dt,
+            });
+        }
+        Ok(())
     }
 
     /// Computes a step of `dt` into the scratch buffers, the groups' `s1` and
@@ -739,6 +887,14 @@ impl Model {
                 node: j,
                 time: self.time,
             }));
+        }
+        if let Some(b) = self.rigid_bodies.non_finite_reaction() {
+            return Err(StepFailure::Error(Error::invalid(format!(
+                "the contact reaction of rigid body `{}` over a step of {:e} s is not finite \
+                 (the step is too short for its impulse); the step was rolled back",
+                self.rigid_bodies.bodies()[b].name(),
+                dt
+            ))));
         }
         self.times.update += t5.elapsed();
         Ok(())
@@ -854,8 +1010,10 @@ impl Model {
         let t_end = t_start + duration;
         let mut n = 0;
         while self.time < t_end - 1e-12 * duration.max(1.0) {
-            self.step_capped(t_end - self.time)?;
+            self.check_step_limit("settle", n)?;
+            let info = self.step_capped(t_end - self.time)?;
             n += 1;
+            self.after_call_step("settle", n, &info)?;
             let keep = 1.0 - damping;
             for (v, p) in self.v.iter_mut().zip(&self.prescribed) {
                 for d in 0..2 {
@@ -881,8 +1039,15 @@ impl Model {
             )));
         }
         let start = self.steps;
-        while self.time < t_end * (1.0 - 1e-12) {
-            self.step_capped(t_end - self.time)?;
+        if self.time < t_end {
+            self.prepare()?;
+        }
+        // Within 1e-12 of a time step of `t_end` counts as reached: a step
+        // that short would only divide impulses by a vanishing interval.
+        while self.time < t_end * (1.0 - 1e-12) && t_end - self.time > 1e-12 * self.dt.max(0.0) {
+            self.check_step_limit("advance_to", self.steps - start)?;
+            let info = self.step_capped(t_end - self.time)?;
+            self.after_call_step("advance_to", self.steps - start, &info)?;
         }
         Ok(self.steps - start)
     }
@@ -1047,6 +1212,32 @@ impl Model {
             .get(index)
             .copied()
             .ok_or_else(|| Error::invalid(format!("rigid body index {index} out of range")))
+    }
+    /// The force that holds every prescribed degree of freedom at its
+    /// prescribed velocity, N/m, `[fx, fy]` per node (0 at free degrees of
+    /// freedom): the support's force on the node at the end of the last
+    /// step, `f_int − f_ext − m g` (the prescribed velocities are constant,
+    /// so the nodes do not accelerate). Summed over a set of nodes it is the
+    /// reaction of that support (e.g. the base of a column, the force of a
+    /// pushed plate). Fails before [`Model::prepare`] or the first step.
+    pub fn prescribed_reactions(&self) -> Result<Vec<[f64; 2]>> {
+        if !self.prepared || self.scratch.f_int.len() != self.x.len() {
+            return Err(Error::invalid(
+                "reactions at prescribed degrees of freedom: call prepare or step first",
+            ));
+        }
+        Ok((0..self.x.len())
+            .map(|j| {
+                let m = self.mass[j];
+                let mut r = [0.0; 2];
+                for (d, rd) in r.iter_mut().enumerate() {
+                    if self.prescribed[j][d] {
+                        *rd = self.scratch.f_int[j][d] - self.f_ext[j][d] - m * self.gravity[d];
+                    }
+                }
+                r
+            })
+            .collect())
     }
     /// Accumulated wall time per phase of the step.
     pub fn phase_times(&self) -> &PhaseTimes {

@@ -113,8 +113,16 @@ int main(int argc, char** argv) {
         t.area = 0.5 * ((q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1]));
         // Circumradius from CGAL's own construction (circumcentre), not from
         // the abc/4A formula the Rust code uses.
-        t.r2 = CGAL::squared_radius(f->vertex(0)->point(), f->vertex(1)->point(),
-                                    f->vertex(2)->point());
+        // A sliver of nearly collinear points (exactly counter-clockwise for
+        // the exact predicates, zero in doubles, e.g. three nodes of a hull
+        // row jittered by 1e-15 h) has no circumcentre in doubles: CGAL's
+        // construction asserts; its circumradius is unbounded (never kept).
+        try {
+            t.r2 = CGAL::squared_radius(f->vertex(0)->point(), f->vertex(1)->point(),
+                                        f->vertex(2)->point());
+        } catch (const CGAL::Failure_exception&) {
+            t.r2 = std::numeric_limits<double>::infinity();
+        }
         t.keep = t.area > MIN_TRIANGLE_AREA && t.r2 < r2_max;
         tris.push_back(t);
     }

@@ -141,6 +141,21 @@ pub fn lib_dir() -> PathBuf {
     );
 }
 
+/// A folder `dir/lib` where the cdylib cargo built can be linked and loaded:
+/// a host linked with it needs its SONAME `libnspfem.so.<major>` (build.rs),
+/// which cargo does not write; both names link to cargo's file (what
+/// `cmake/install.sh` lays out, with the file itself).
+pub fn linkable_lib(dir: &Path) -> PathBuf {
+    let lib = dir.join("lib");
+    std::fs::create_dir_all(&lib).unwrap();
+    let file = lib_dir().join("libnspfem.so");
+    let soname = format!("libnspfem.so.{}", env!("CARGO_PKG_VERSION_MAJOR"));
+    for name in ["libnspfem.so", soname.as_str()] {
+        std::os::unix::fs::symlink(&file, lib.join(name)).unwrap();
+    }
+    lib
+}
+
 /// Repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -118,7 +118,8 @@ type SetRealFn = unsafe extern "C-unwind" fn(*const c_char, f64) -> c_int;
 type SetIntFn = unsafe extern "C-unwind" fn(*const c_char, c_int) -> c_int;
 type SetUShortFn = unsafe extern "C-unwind" fn(*const c_char, u16) -> c_int;
 
-/// An open shared library and its path.
+/// An open shared library and its path. Its symbol accessors are what the
+/// metadata reader reads through [`super::symbols::SymbolSource`].
 pub(crate) struct Lib {
     lib: Library,
     path: PathBuf,

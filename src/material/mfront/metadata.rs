@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use super::loader::{Lib, MAX_TANGENT_SIZE};
+use super::symbols::SymbolSource;
 use crate::error::{Error, Result};
 use crate::material::{Hypothesis, Parameter, Variable, VariableKind};
 
@@ -401,7 +402,7 @@ pub fn parameter_symbol_names(name: &str) -> std::result::Result<(String, String
 
 /// Reads symbols of behaviour `b` for hypothesis `h`.
 struct Reader<'a> {
-    lib: &'a Lib,
+    lib: &'a dyn SymbolSource,
     b: &'a str,
     h: &'a str,
 }
@@ -486,11 +487,24 @@ fn scalar(name: &str) -> TypedVariable {
 
 /// Whether `b` is an entry point of `lib` at all.
 pub(crate) fn has_behaviour(lib: &Lib, b: &str) -> bool {
+    has_behaviour_in(lib, b)
+}
+
+/// Whether `b` is an entry point of the symbols `lib` at all.
+pub fn has_behaviour_in(lib: &dyn SymbolSource, b: &str) -> bool {
     lib.contains(&format!("{b}_mfront_ept")) || lib.contains(&format!("{b}_BehaviourType"))
 }
 
 /// Reads the description of behaviour `b` (known to exist) for `hyp`.
 pub(crate) fn read(lib: &Lib, b: &str, hyp: Hypothesis) -> Result<Metadata> {
+    read_from(lib, b, hyp)
+}
+
+/// Reads the description of behaviour `b` for `hyp` from the symbols `lib`
+/// (an open library or an in-memory [`super::symbols::SymbolMap`]). Any
+/// content gives a description or an error, never a read past a table
+/// (a source checks its tables' lengths against the counts it is asked for).
+pub fn read_from(lib: &dyn SymbolSource, b: &str, hyp: Hypothesis) -> Result<Metadata> {
     let hn = hyp.mfront_name();
     let r = Reader { lib, b, h: hn };
     let mkt = lib.u16(&r.general("mfront_mkt")).unwrap_or(1);

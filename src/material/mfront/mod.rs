@@ -10,8 +10,9 @@
 //! ```
 //!
 //! Only small-strain standard behaviours are supported; the hypothesis is
-//! PlaneStrain (Axisymmetrical and PlaneStress load too, for hosts that
-//! support them). An orthotropic behaviour is integrated with its material
+//! PlaneStrain, the only one the solver implements (Axisymmetrical and
+//! PlaneStress are read, to check that the behaviour has them, and then
+//! refused with a message saying so). An orthotropic behaviour is integrated with its material
 //! frame equal to the global axes.
 
 mod elf;
@@ -20,6 +21,7 @@ mod loader;
 #[cfg(feature = "mgis")]
 pub(crate) use loader::{integrate_points, BehaviourDataView};
 pub mod metadata;
+pub mod symbols;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -149,6 +151,17 @@ impl MFrontBehaviour {
             });
         };
         let metadata = metadata::read(&lib, name, hyp)?;
+        if hyp != Hypothesis::PlaneStrain {
+            return Err(Error::Library {
+                path: path.to_path_buf(),
+                what: format!(
+                    "behaviour `{name}`: hypothesis `{hypothesis}` is not implemented by the \
+                     nspfem solver yet: it integrates plane strain only, so an {hypothesis} run \
+                     would silently be a plane-strain one (no hoop or out-of-plane strain); \
+                     load the behaviour for PlaneStrain"
+                ),
+            });
+        }
         let fun = lib
             .integrate_fn(&metadata.function)
             .ok_or_else(|| Error::Library {

@@ -1,0 +1,87 @@
+//! The Fortran module's helpers (`nspfem_c_string`, `nspfem_f_string`,
+//! `nspfem_last_error_message`, `nspfem_behaviour_variable_name_f`), its
+//! optional out-arguments and the run-control functions, from a Fortran host
+//! (`tests/fortran/helpers.f90`), and the reproducer of the old
+//! `variable_name_f` abort (`repro_varname.f90` of the issue) built from the
+//! module alone.
+
+#[path = "ffi_common/mod.rs"]
+mod ffi_common;
+
+use std::process::Command;
+
+use ffi_common::{linkable_lib, root, run, scratch};
+
+fn gfortran_or_skip() -> bool {
+    if Command::new("gfortran").arg("--version").output().is_ok() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "gfortran is missing in CI (.ci/run installs it)"
+    );
+    println!("skipped: gfortran not on PATH");
+    false
+}
+
+fn build(name: &str, source: &std::path::Path) -> std::path::PathBuf {
+    let dir = scratch(name);
+    let exe = dir.join(name);
+    let lib = linkable_lib(&dir);
+    run(Command::new("gfortran")
+        .current_dir(&dir)
+        .args([
+            "-std=f2018",
+            "-Wall",
+            "-Werror",
+            "-Wno-unused-dummy-argument",
+            "-O1",
+        ])
+        .arg(root().join("include/nspfem.f90"))
+        .arg(source)
+        .arg(format!("-L{}", lib.display()))
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .arg("-lnspfem")
+        .arg("-o")
+        .arg(&exe));
+    exe
+}
+
+#[test]
+fn every_fortran_helper_works() {
+    if !gfortran_or_skip() {
+        return;
+    }
+    let exe = build("fortran_helpers", &root().join("tests/fortran/helpers.f90"));
+    let o = run(Command::new(&exe).current_dir(exe.parent().unwrap()));
+    let out = String::from_utf8_lossy(&o.stdout);
+    print!("{out}");
+    assert!(out.contains("all Fortran helper checks passed"), "{out}");
+    assert!(
+        out.lines().filter(|l| l.starts_with("ok: ")).count() >= 20,
+        "{out}"
+    );
+}
+
+#[test]
+fn variable_name_f_no_longer_aborts() {
+    if !gfortran_or_skip() {
+        return;
+    }
+    // The issue's reproducer, when the shared folder is beside the checkout.
+    let repro = root().join("../shared/repro/c-api/repro_varname.f90");
+    if !repro.is_file() {
+        println!("skipped: {} is not there", repro.display());
+        return;
+    }
+    let exe = build("repro_varname", &repro);
+    let o = Command::new(&exe).output().unwrap();
+    let all = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "{all}");
+    assert!(!all.contains("already allocated"), "{all}");
+    println!("{all}");
+}

@@ -1,0 +1,163 @@
+//! The C API's read-back functions added for hosts: material count and names
+//! by index, a parameter's current value, and the reactions at prescribed
+//! degrees of freedom (a settled elastic column on a fixed base: the base's
+//! reaction is the column's weight).
+
+use std::ffi::{CStr, CString};
+use std::ptr::null_mut;
+
+use nspfem::ffi::*;
+
+fn c(s: &str) -> CString {
+    CString::new(s).unwrap()
+}
+
+#[test]
+fn materials_parameters_and_support_reactions() {
+    let (nx, ny, h) = (5usize, 11usize, 0.1);
+    let xy: Vec<f64> = (0..nx * ny)
+        .flat_map(|k| [(k % nx) as f64 * h, (k / nx) as f64 * h])
+        .collect();
+    let n = nx * ny;
+    let mut m = null_mut();
+    assert_eq!(
+        nspfem_model_new(xy.as_ptr(), n, h, NSPFEM_DEFAULT_ALPHA, &mut m),
+        nspfem_status::Ok
+    );
+    let mut b = null_mut();
+    assert_eq!(
+        nspfem_behaviour_builtin(c("elastic").as_ptr(), &mut b),
+        nspfem_status::Ok
+    );
+    let names = [c("YoungModulus"), c("PoissonRatio")];
+    let p: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
+    let (lower, upper): (Vec<usize>, Vec<usize>) = (0..n).partition(|&j| j < n / 2);
+    let mut g = 0;
+    for (name, nodes) in [("lower", &lower), ("upper", &upper)] {
+        let st = nspfem_model_add_material(
+            m,
+            c(name).as_ptr(),
+            b,
+            2000.0,
+            nodes.as_ptr(),
+            nodes.len(),
+            p.as_ptr(),
+            [5e6, 0.3].as_ptr(),
+            2,
+            &mut g,
+        );
+        assert_eq!(st, nspfem_status::Ok);
+    }
+    nspfem_behaviour_free(b);
+    let mut count = 0;
+    assert_eq!(nspfem_model_n_materials(m, &mut count), nspfem_status::Ok);
+    assert_eq!(count, 2);
+    let mut buf = [0 as std::os::raw::c_char; 16];
+    let mut req = 0;
+    assert_eq!(
+        nspfem_model_material_name(m, 1, buf.as_mut_ptr(), 16, &mut req),
+        nspfem_status::Ok
+    );
+    // SAFETY: NUL-terminated by the call.
+    assert_eq!(
+        unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap(),
+        "upper"
+    );
+    assert_eq!(req, 6);
+    assert_eq!(
+        nspfem_model_material_name(m, 2, buf.as_mut_ptr(), 16, &mut req),
+        nspfem_status::InvalidInput
+    );
+    // Reactions: none before the first step.
+    let mut r = vec![0.0; 2 * n];
+    assert_eq!(
+        nspfem_model_get_prescribed_reactions(m, r.as_mut_ptr(), 2 * n),
+        nspfem_status::InvalidInput
+    );
+    let base: Vec<usize> = (0..nx).collect();
+    for dof in 0..2 {
+        assert_eq!(
+            nspfem_model_prescribe_velocity(m, base.as_ptr(), nx, dof, 0.0),
+            nspfem_status::Ok
+        );
+    }
+    let gy = -9.81;
+    assert_eq!(nspfem_model_set_gravity(m, 0.0, gy), nspfem_status::Ok);
+    let mut steps = 0;
+    assert_eq!(
+        nspfem_model_settle(m, 1.5, 0, 0.0, 0.0, 0.02, &mut steps),
+        nspfem_status::Ok
+    );
+    assert_eq!(nspfem_model_step(m, null_mut()), nspfem_status::Ok);
+    assert_eq!(
+        nspfem_model_get_prescribed_reactions(m, r.as_mut_ptr(), 2 * n),
+        nspfem_status::Ok
+    );
+    let mut mass = vec![0.0; n];
+    assert_eq!(
+        nspfem_model_get_masses(m, mass.as_mut_ptr(), n),
+        nspfem_status::Ok
+    );
+    let weight: f64 = mass.iter().sum::<f64>() * -gy;
+    let ry: f64 = base.iter().map(|&j| r[2 * j + 1]).sum();
+    let rx: f64 = base.iter().map(|&j| r[2 * j]).sum();
+    println!("settled column ({steps} steps): base reaction {ry:.4} N/m, weight {weight:.4} N/m, horizontal {rx:.2e}");
+    assert!(
+        (ry - weight).abs() <= 2e-3 * weight,
+        "reaction {ry} vs weight {weight}"
+    );
+    assert!(rx.abs() <= 1e-6 * weight, "horizontal reaction {rx}");
+    assert!(
+        (nx..n).all(|j| r[2 * j] == 0.0 && r[2 * j + 1] == 0.0),
+        "free nodes have reactions"
+    );
+    nspfem_model_free(m);
+    // A parameter's current value: the default, then what was set.
+    let Some(lib) = std::env::var_os("NSPFEM_OGS_LIB")
+        .map(std::path::PathBuf::from)
+        .or_else(|| {
+            Some(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join(".cache/ogs/libOgsMFrontBehaviour.so"),
+            )
+        })
+        .filter(|p| p.is_file())
+    else {
+        println!("skipped the parameter part: no ogs library");
+        return;
+    };
+    let mut b = null_mut();
+    let st = nspfem_behaviour_load_mfront(
+        c(&lib.display().to_string()).as_ptr(),
+        c("DruckerPrager").as_ptr(),
+        c("PlaneStrain").as_ptr(),
+        &mut b,
+    );
+    assert_eq!(st, nspfem_status::Ok);
+    let mut v = 0.0;
+    assert_eq!(
+        nspfem_behaviour_parameter_value(b, c("epsilon").as_ptr(), &mut v),
+        nspfem_status::Ok
+    );
+    let default = v;
+    assert_eq!(
+        nspfem_behaviour_set_parameter(b, c("epsilon").as_ptr(), 1e-12),
+        nspfem_status::Ok
+    );
+    assert_eq!(
+        nspfem_behaviour_parameter_value(b, c("epsilon").as_ptr(), &mut v),
+        nspfem_status::Ok
+    );
+    assert_eq!(v, 1e-12);
+    assert_eq!(
+        nspfem_behaviour_set_parameter(b, c("epsilon").as_ptr(), default),
+        nspfem_status::Ok
+    );
+    let mut w = 7.0;
+    assert_eq!(
+        nspfem_behaviour_parameter_value(b, c("nope").as_ptr(), &mut w),
+        nspfem_status::UnknownName
+    );
+    assert_eq!(w, 7.0);
+    nspfem_behaviour_free(b);
+}
