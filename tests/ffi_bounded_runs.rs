@@ -10,8 +10,8 @@
 // (17 significant digits: the exact doubles).
 #![allow(clippy::excessive_precision)]
 
-#[path = "ogs_common/mod.rs"]
-mod ogs_common;
+#[path = "ffi_common/mod.rs"]
+mod ffi_common;
 
 use std::ffi::{CStr, CString};
 use std::os::raw::c_void;
@@ -38,35 +38,8 @@ fn lattice(nx: usize, ny: usize, h: f64) -> Vec<f64> {
 }
 
 fn elastic_model(xy: &[f64], h: f64, e: f64) -> (*mut nspfem_model, nspfem_status) {
-    let n = xy.len() / 2;
-    let mut m = null_mut();
-    assert_eq!(
-        nspfem_model_new(xy.as_ptr(), n, h, 1.5, &mut m),
-        nspfem_status::Ok
-    );
-    let mut b = null_mut();
-    assert_eq!(
-        nspfem_behaviour_builtin(c("elastic").as_ptr(), &mut b),
-        nspfem_status::Ok
-    );
-    let names = [c("YoungModulus"), c("PoissonRatio")];
-    let ptrs: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
-    let all: Vec<usize> = (0..n).collect();
-    let mut g = 0;
-    let st = nspfem_model_add_material(
-        m,
-        c("m").as_ptr(),
-        b,
-        2000.0,
-        all.as_ptr(),
-        n,
-        ptrs.as_ptr(),
-        [e, 0.3].as_ptr(),
-        2,
-        &mut g,
-    );
-    nspfem_behaviour_free(b);
-    (m, st)
+    let all: Vec<usize> = (0..xy.len() / 2).collect();
+    ffi_common::c_elastic_model(xy, h, e, 2000.0, &[("m", &all)])
 }
 
 #[test]
@@ -362,7 +335,7 @@ const DP_PV: [f64; 150] = [
 #[test]
 fn a_collapsing_time_step_fails_fast_naming_where() {
     // dp_tiny_steps.c: retries shrank dt to 5.8e-9 s before failing.
-    let Some(lib) = ogs_common::ogs_lib() else {
+    let Some(lib) = ffi_common::ogs_lib() else {
         return;
     };
     for settle in [false, true] {

@@ -8,6 +8,9 @@ use std::ptr::null_mut;
 
 use nspfem::ffi::*;
 
+#[path = "ffi_common/mod.rs"]
+mod ffi_common;
+
 fn c(s: &str) -> CString {
     CString::new(s).unwrap()
 }
@@ -19,36 +22,10 @@ fn materials_parameters_and_support_reactions() {
         .flat_map(|k| [(k % nx) as f64 * h, (k / nx) as f64 * h])
         .collect();
     let n = nx * ny;
-    let mut m = null_mut();
-    assert_eq!(
-        nspfem_model_new(xy.as_ptr(), n, h, NSPFEM_DEFAULT_ALPHA, &mut m),
-        nspfem_status::Ok
-    );
-    let mut b = null_mut();
-    assert_eq!(
-        nspfem_behaviour_builtin(c("elastic").as_ptr(), &mut b),
-        nspfem_status::Ok
-    );
-    let names = [c("YoungModulus"), c("PoissonRatio")];
-    let p: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
     let (lower, upper): (Vec<usize>, Vec<usize>) = (0..n).partition(|&j| j < n / 2);
-    let mut g = 0;
-    for (name, nodes) in [("lower", &lower), ("upper", &upper)] {
-        let st = nspfem_model_add_material(
-            m,
-            c(name).as_ptr(),
-            b,
-            2000.0,
-            nodes.as_ptr(),
-            nodes.len(),
-            p.as_ptr(),
-            [5e6, 0.3].as_ptr(),
-            2,
-            &mut g,
-        );
-        assert_eq!(st, nspfem_status::Ok);
-    }
-    nspfem_behaviour_free(b);
+    let (m, st) =
+        ffi_common::c_elastic_model(&xy, h, 5e6, 2000.0, &[("lower", &lower), ("upper", &upper)]);
+    assert_eq!(st, nspfem_status::Ok);
     let mut count = 0;
     assert_eq!(nspfem_model_n_materials(m, &mut count), nspfem_status::Ok);
     assert_eq!(count, 2);

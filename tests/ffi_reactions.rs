@@ -13,6 +13,9 @@ use std::ptr::null_mut;
 
 use nspfem::ffi::*;
 
+#[path = "ffi_common/mod.rs"]
+mod ffi_common;
+
 fn c(s: &str) -> CString {
     CString::new(s).unwrap()
 }
@@ -70,36 +73,9 @@ fn reproducer_of_a_negative_normal_reaction() {
         1.5,
         1.0,
     ];
-    let mut m = null_mut();
-    assert_eq!(
-        nspfem_model_new(xy.as_ptr(), 12, 0.5, 1.5, &mut m),
-        nspfem_status::Ok
-    );
-    let mut b = null_mut();
-    assert_eq!(
-        nspfem_behaviour_builtin(c("elastic").as_ptr(), &mut b),
-        nspfem_status::Ok
-    );
-    let names = [c("YoungModulus"), c("PoissonRatio")];
-    let p: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
     let all: Vec<usize> = (0..12).collect();
-    let mut g = 0;
-    assert_eq!(
-        nspfem_model_add_material(
-            m,
-            c("m0").as_ptr(),
-            b,
-            2000.0,
-            all.as_ptr(),
-            12,
-            p.as_ptr(),
-            [1e6, 0.3].as_ptr(),
-            2,
-            &mut g
-        ),
-        nspfem_status::Ok
-    );
-    nspfem_behaviour_free(b);
+    let (m, st) = ffi_common::c_elastic_model(&xy, 0.5, 1e6, 2000.0, &[("m0", &all)]);
+    assert_eq!(st, nspfem_status::Ok);
     assert_eq!(
         nspfem_model_prescribe_velocity(m, [0usize, 1, 2, 3].as_ptr(), 4, 1, 0.0),
         nspfem_status::Ok
@@ -169,36 +145,9 @@ fn a_dropped_block_reports_force_and_normal_over_the_same_nodes() {
     let xy: Vec<f64> = (0..24)
         .flat_map(|k| [(k % 6) as f64 * h, 0.02 + (k / 6) as f64 * h])
         .collect();
-    let mut m = null_mut();
-    assert_eq!(
-        nspfem_model_new(xy.as_ptr(), 24, h, 1.5, &mut m),
-        nspfem_status::Ok
-    );
-    let mut b = null_mut();
-    assert_eq!(
-        nspfem_behaviour_builtin(c("elastic").as_ptr(), &mut b),
-        nspfem_status::Ok
-    );
-    let names = [c("YoungModulus"), c("PoissonRatio")];
-    let p: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
     let all: Vec<usize> = (0..24).collect();
-    let mut g = 0;
-    assert_eq!(
-        nspfem_model_add_material(
-            m,
-            c("block").as_ptr(),
-            b,
-            1000.0,
-            all.as_ptr(),
-            24,
-            p.as_ptr(),
-            [1e4, 0.3].as_ptr(),
-            2,
-            &mut g
-        ),
-        nspfem_status::Ok
-    );
-    nspfem_behaviour_free(b);
+    let (m, st) = ffi_common::c_elastic_model(&xy, h, 1e4, 1000.0, &[("block", &all)]);
+    assert_eq!(st, nspfem_status::Ok);
     assert_eq!(nspfem_model_set_gravity(m, 0.0, -9.81), nspfem_status::Ok);
     assert_eq!(
         nspfem_model_set_step_limits(m, 0.0, 10_000_000),

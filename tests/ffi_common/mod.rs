@@ -156,6 +156,55 @@ pub fn linkable_lib(dir: &Path) -> PathBuf {
     lib
 }
 
+/// A NUL-terminated copy of `s`.
+pub fn cstr(s: &str) -> std::ffi::CString {
+    std::ffi::CString::new(s).unwrap()
+}
+
+/// A model made through the C API from the flat coordinates `xy` at spacing
+/// `h`, with the built-in `elastic` behaviour (YoungModulus `e` Pa,
+/// PoissonRatio 0.3, density `rho` kg/m³) for the nodes of each
+/// `(material name, nodes)` of `materials`. Returns the handle and the
+/// status of the first material that could not be added (`Ok` otherwise).
+pub fn c_elastic_model(
+    xy: &[f64],
+    h: f64,
+    e: f64,
+    rho: f64,
+    materials: &[(&str, &[usize])],
+) -> (*mut nspfem::ffi::nspfem_model, nspfem::ffi::nspfem_status) {
+    use nspfem::ffi::*;
+    let mut m = std::ptr::null_mut();
+    let st = nspfem_model_new(xy.as_ptr(), xy.len() / 2, h, NSPFEM_DEFAULT_ALPHA, &mut m);
+    assert_eq!(st, nspfem_status::Ok);
+    let mut b = std::ptr::null_mut();
+    let st = nspfem_behaviour_builtin(cstr("elastic").as_ptr(), &mut b);
+    assert_eq!(st, nspfem_status::Ok);
+    let names = [cstr("YoungModulus"), cstr("PoissonRatio")];
+    let ptrs: Vec<_> = names.iter().map(|s| s.as_ptr()).collect();
+    let mut status = nspfem_status::Ok;
+    for (name, nodes) in materials {
+        let mut g = 0;
+        let st = nspfem_model_add_material(
+            m,
+            cstr(name).as_ptr(),
+            b,
+            rho,
+            nodes.as_ptr(),
+            nodes.len(),
+            ptrs.as_ptr(),
+            [e, 0.3].as_ptr(),
+            2,
+            &mut g,
+        );
+        if st != nspfem_status::Ok && status == nspfem_status::Ok {
+            status = st;
+        }
+    }
+    nspfem_behaviour_free(b);
+    (m, status)
+}
+
 /// Repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
