@@ -23,7 +23,8 @@ pub extern "C" fn nspfem_model_set_wave_speed(
     ffi_panic_boundary! { status {
         let m = try_mut!(model, "model");
         check_group(m.model(), group)?;
-        m.inner_mut().material_mut(group)?.set_wave_speed(wave_speed)?;
+        m.inner_mut()
+            .change_material(group, |g| g.set_wave_speed(wave_speed))?;
         Ok(())
     }}
 }

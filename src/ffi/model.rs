@@ -340,7 +340,7 @@ pub extern "C" fn nspfem_model_set_external_state(
         let values = try_slice!(values, n_values, "values");
         check_group(&m.inner, group)?;
         check_all_finite("values", values)?;
-        m.inner.material_mut(group)?.set_external_state(name, values)?;
+        m.inner.change_material(group, |g| g.set_external_state(name, values))?;
         Ok(())
     }}
 }
@@ -361,7 +361,7 @@ pub extern "C" fn nspfem_model_set_internal_state(
         let values = try_slice!(values, n_values, "values");
         check_group(&m.inner, group)?;
         check_all_finite("values", values)?;
-        m.inner.material_mut(group)?.set_internal_state(name, values)?;
+        m.inner.change_material(group, |g| g.set_internal_state(name, values))?;
         Ok(())
     }}
 }

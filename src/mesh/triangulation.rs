@@ -161,7 +161,9 @@ pub fn close_pair(x: &[[f64; 2]], tol: f64) -> Option<(usize, usize, f64)> {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for &i in grid
-                    .get(&(cx + dx, cy + dy))
+                    // Wrapping: far-away cells (|x| ≥ 2^63 tol, saturated)
+                    // may alias, and the distance test below sorts them out.
+                    .get(&(cx.wrapping_add(dx), cy.wrapping_add(dy)))
                     .map_or(&[][..], |v| v.as_slice())
                 {
                     let q = x[i as usize];

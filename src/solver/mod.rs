@@ -353,7 +353,10 @@ impl Model {
             })
     }
 
-    /// Mutable access to a material group (to set state variables).
+    /// Mutable access to a material group (to set state variables). The
+    /// model prepares again before its next step (a change may alter its
+    /// stresses or wave speed); [`Model::change_material`] does so only when
+    /// the change succeeds.
     pub fn material_mut(&mut self, index: usize) -> Result<&mut MaterialGroup> {
         let n = self.groups.len();
         self.prepared = false;
@@ -363,6 +366,27 @@ impl Model {
             ))
         })
     }
+
+    /// Applies `change` to material group `index`; on success the model
+    /// prepares again before its next step, on failure it is as before (the
+    /// change must leave the group unchanged when it fails, as the group's
+    /// setters do).
+    pub fn change_material<T>(
+        &mut self,
+        index: usize,
+        change: impl FnOnce(&mut MaterialGroup) -> Result<T>,
+    ) -> Result<T> {
+        let n = self.groups.len();
+        let g = self.groups.get_mut(index).ok_or_else(|| {
+            Error::invalid(format!(
+                "material index {index} out of range ({n} materials)"
+            ))
+        })?;
+        let r = change(g)?;
+        self.prepared = false;
+        Ok(r)
+    }
+
 
     /// Material (group index) and index within it of node `j`, if assigned.
     pub fn material_of(&self, j: usize) -> Option<(usize, usize)> {
