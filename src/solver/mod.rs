@@ -387,7 +387,6 @@ impl Model {
         Ok(r)
     }
 
-
     /// Material (group index) and index within it of node `j`, if assigned.
     pub fn material_of(&self, j: usize) -> Option<(usize, usize)> {
         let (g, i) = self.node_group[j];
