@@ -40,17 +40,31 @@ fn elastic(extra: &str) -> String {
     )
 }
 
-fn scenario(text: &str) -> nspfem::Result<Scenario> {
-    let dir = std::env::temp_dir().join("nspfem-plastic-strain");
+/// A folder of its own for each call: the tests of this file run in
+/// parallel, and a shared scenario file was read half-written by another.
+fn fresh_dir() -> std::path::PathBuf {
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir =
+        std::env::temp_dir().join(format!("nspfem-plastic-strain-{}-{n}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn scenario_in(dir: &std::path::Path, text: &str) -> nspfem::Result<Scenario> {
     let p = dir.join("s.toml");
     std::fs::write(&p, text).unwrap();
     Scenario::load(&p)
 }
 
+fn scenario(text: &str) -> nspfem::Result<Scenario> {
+    scenario_in(&fresh_dir(), text)
+}
+
 fn run(text: &str) -> nspfem::Result<nspfem::io::RunResult> {
-    let s = scenario(text)?;
-    let out = std::env::temp_dir().join("nspfem-plastic-strain/out");
+    let dir = fresh_dir();
+    let s = scenario_in(&dir, text)?;
+    let out = dir.join("out");
     nspfem::io::run_scenario(
         &s,
         &out,
