@@ -177,3 +177,39 @@ fn hypotheses_the_solver_does_not_implement_are_refused() {
     );
     nspfem_behaviour_free(b);
 }
+
+/// A step (or an optimisation) that fails on a model not prepared yet
+/// leaves it unprepared, exactly as before, checkpoint bytes included (a
+/// fuzzing finding: the preparation it did first, time step and initial
+/// accelerations, stayed).
+#[test]
+fn a_failed_first_step_or_optimisation_leaves_the_model_unprepared() {
+    let mut m = Model::new(grid(4, 0.5), 0.5, None).unwrap();
+    let (b, p) = elastic();
+    m.add_material("m", b, 1000.0, &(0..16).collect::<Vec<_>>(), &p)
+        .unwrap();
+    m.set_velocity(5, [1e300, 0.0]).unwrap();
+    // The phase times count the failed step's time: not compared.
+    let bytes = |m: &mut Model| {
+        m.reset_phase_times();
+        m.to_checkpoint_bytes(&[]).unwrap()
+    };
+    let before = bytes(&mut m);
+    assert_eq!(m.dt(), 0.0);
+    let e = m.step().unwrap_err();
+    assert!(matches!(e, Error::Mesh(_) | Error::NonFinite { .. }), "{e}");
+    assert_eq!(m.dt(), 0.0, "the failed step kept its time step");
+    assert!(bytes(&mut m) == before, "the failed step changed the model");
+    // The node moves 1e300 m in the optimisation's re-integration.
+    if m.optimise_mesh().is_err() {
+        assert_eq!(m.dt(), 0.0);
+        assert!(
+            bytes(&mut m) == before,
+            "the failed optimisation changed the model"
+        );
+    }
+    // Repaired, the same model steps (it prepares again).
+    m.set_velocity(5, [0.0, 0.0]).unwrap();
+    m.step().unwrap();
+    assert!(m.dt() > 0.0);
+}

@@ -288,10 +288,12 @@ fn damaged_or_foreign_checkpoints_are_refused_and_nothing_is_overwritten() {
     corrupt[mid] ^= 0x40;
     let corrupt = variant("corrupt.nspfem", &corrupt);
     assert_refused(&corrupt, &out, "is corrupted");
-    let mut v2 = good.clone();
-    v2[16..20].copy_from_slice(&2u32.to_le_bytes());
-    let v2 = variant("v2.nspfem", &v2);
-    assert_refused(&v2, &out, "has format version 2");
+    // A version from the future (this one reads its own only).
+    let other = nspfem::solver::checkpoint::FORMAT_VERSION + 1;
+    let mut future = good.clone();
+    future[16..20].copy_from_slice(&other.to_le_bytes());
+    let future = variant("future.nspfem", &future);
+    assert_refused(&future, &out, &format!("has format version {other}"));
     let foreign = variant("foreign.nspfem", b"<?xml version=\"1.0\"?>\n<VTKFile/>\n");
     assert_refused(&foreign, &out, "is not an nspfem checkpoint");
     assert_refused(&dir.join("missing.nspfem"), &out, "missing.nspfem");

@@ -57,10 +57,6 @@ fn scenario_in(dir: &std::path::Path, text: &str) -> nspfem::Result<Scenario> {
     Scenario::load(&p)
 }
 
-fn scenario(text: &str) -> nspfem::Result<Scenario> {
-    scenario_in(&fresh_dir(), text)
-}
-
 fn run(text: &str) -> nspfem::Result<nspfem::io::RunResult> {
     let dir = fresh_dir();
     let s = scenario_in(&dir, text)?;

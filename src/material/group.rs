@@ -32,6 +32,24 @@ struct State {
     esv: Vec<f64>,
 }
 
+/// (De)serialises the end-of-step state as its external state variables
+/// alone; the other arrays come back empty and are sized by
+/// `MaterialGroup::attach_behaviour`.
+mod end_state {
+    use super::State;
+
+    pub fn serialize<S: serde::Serializer>(s: &State, ser: S) -> Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(&s.esv, ser)
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(de: D) -> Result<State, D::Error> {
+        Ok(State {
+            esv: serde::Deserialize::deserialize(de)?,
+            ..State::default()
+        })
+    }
+}
+
 /// One behaviour with its nodes and their state.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MaterialGroup {
@@ -45,6 +63,10 @@ pub struct MaterialGroup {
     density: Vec<f64>,
     material_properties: Vec<f64>,
     s0: State,
+    /// The end-of-step state. Only its external state variables are kept
+    /// in a checkpoint: the rest is scratch, written by every step before
+    /// it is read (and a rejected step leaves trial values in it).
+    #[serde(with = "end_state")]
     s1: State,
     wave_speed: f64,
     wave_speed_source: WaveSpeedSource,
@@ -277,12 +299,11 @@ impl MaterialGroup {
         let lens = [
             self.density.len() == n,
             self.material_properties.len() == n * sizes.mp,
-            [&self.s0, &self.s1].iter().all(|s| {
-                s.gradients.len() == n * sizes.gradients
-                    && s.stress.len() == n * sizes.gradients
-                    && s.isv.len() == n * sizes.isv
-                    && s.esv.len() == n * sizes.esv
-            }),
+            self.s0.gradients.len() == n * sizes.gradients
+                && self.s0.stress.len() == n * sizes.gradients
+                && self.s0.isv.len() == n * sizes.isv
+                && self.s0.esv.len() == n * sizes.esv
+                && self.s1.esv.len() == n * sizes.esv,
             self.plastic_strain
                 .as_ref()
                 .is_none_or(|&(_, o)| o < sizes.isv),
@@ -290,6 +311,10 @@ impl MaterialGroup {
         if lens.contains(&false) {
             return Err("the saved state arrays do not fit its behaviour's sizes".into());
         }
+        // The end-of-step scratch (see `s1`).
+        self.s1.gradients.clone_from(&self.s0.gradients);
+        self.s1.stress.clone_from(&self.s0.stress);
+        self.s1.isv.clone_from(&self.s0.isv);
         self.behaviour = behaviour;
         Ok(())
     }

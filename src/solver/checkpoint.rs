@@ -40,7 +40,8 @@ use crate::error::{Error, Result};
 use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin};
 
 /// The checkpoint format this nspfem writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2: the end-of-step scratch of a material group is not saved.
+pub const FORMAT_VERSION: u32 = 2;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

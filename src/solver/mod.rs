@@ -624,6 +624,30 @@ impl Model {
         Ok(())
     }
 
+    /// Runs `call` on the prepared model; when the model was not prepared
+    /// before and `call` (or the preparation) fails without completing a
+    /// step, the preparation is
+    /// undone too (accelerations, time steps, the flag), so that a failed
+    /// call leaves the model exactly as before it, as a checkpoint shows it.
+    pub(crate) fn prepared_or_undone<T>(
+        &mut self,
+        call: impl FnOnce(&mut Self) -> Result<T>,
+    ) -> Result<T> {
+        if self.prepared {
+            return call(self);
+        }
+        let before = (self.a.clone(), self.dt, self.dt0);
+        let steps = self.steps;
+        let result = self.prepare().and_then(|()| call(self));
+        // A call that completed steps before failing (`advance_to`) leaves
+        // the model at its last completed step, prepared.
+        if result.is_err() && self.steps == steps {
+            (self.a, self.dt, self.dt0) = before;
+            self.prepared = false;
+        }
+        result
+    }
+
     /// Sizes the scratch buffers of a step for the model's nodes.
     fn size_scratch(&mut self) {
         let n = self.x.len();
@@ -680,7 +704,11 @@ impl Model {
 
     /// One step whose time step is at most `dt_cap` (s).
     pub fn step_capped(&mut self, dt_cap: f64) -> Result<StepInfo> {
-        self.prepare()?;
+        self.prepared_or_undone(|m| m.step_prepared(dt_cap))
+    }
+
+    /// [`Model::step_capped`] on a prepared model.
+    fn step_prepared(&mut self, dt_cap: f64) -> Result<StepInfo> {
         let floor = self.options.dt_min_ratio * self.dt0;
         if self.dt < floor {
             let where_ = match self.mesh.h_min_triangle() {
@@ -1061,10 +1089,16 @@ impl Model {
                 crate::error::num(self.time)
             )));
         }
-        let start = self.steps;
         if self.time < t_end {
-            self.prepare()?;
+            self.prepared_or_undone(|m| m.advance_prepared(t_end))
+        } else {
+            Ok(0)
         }
+    }
+
+    /// [`Model::advance_to`] on a prepared model.
+    fn advance_prepared(&mut self, t_end: f64) -> Result<u64> {
+        let start = self.steps;
         // Within 1e-12 of a time step of `t_end` counts as reached: a step
         // that short would only divide impulses by a vanishing interval.
         while self.time < t_end * (1.0 - 1e-12) && t_end - self.time > 1e-12 * self.dt.max(0.0) {
@@ -1265,6 +1299,10 @@ impl Model {
     /// Accumulated wall time per phase of the step.
     pub fn phase_times(&self) -> &PhaseTimes {
         &self.times
+    }
+    /// Sets the phase times to zero (e.g. to time a part of a run).
+    pub fn reset_phase_times(&mut self) {
+        self.times = PhaseTimes::default();
     }
 }
 

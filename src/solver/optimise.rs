@@ -138,7 +138,10 @@ impl Model {
         let o = self.optimisation;
         if o.trigger_ratio > 0.0
             && self.dt < self.dt0 / o.trigger_ratio
-            && self.steps >= self.last_optimisation_step + o.min_steps_between
+            && self.steps
+                >= self
+                    .last_optimisation_step
+                    .saturating_add(o.min_steps_between)
         {
             self.last_optimisation_step = self.steps;
             if self.optimise_mesh().is_err() {
@@ -156,7 +159,11 @@ impl Model {
     /// of the nodal fields, re-integration of the stress, new mesh and time
     /// step. On failure the model is as before.
     pub fn optimise_mesh(&mut self) -> Result<OptimisationReport> {
-        self.prepare()?;
+        self.prepared_or_undone(Model::optimise_prepared)
+    }
+
+    /// [`Model::optimise_mesh`] on a prepared model.
+    fn optimise_prepared(&mut self) -> Result<OptimisationReport> {
         let o = self.optimisation;
         let n = self.x.len();
         let old_x = self.x.clone();
