@@ -10,12 +10,10 @@
 #   FUZZ_ARGS="-seed=1" fuzz/run.sh c_api 600   # extra libFuzzer options
 #
 # Targets: scenario, gmsh, mfront_metadata, c_api. Built with
-# `cargo +nightly fuzz build -a` (release, debug assertions and overflow
-# checks on, AddressSanitizer; `scenario` without a sanitizer, in
-# fuzz/target/no-sanitizer). Reproduce a finding with the same flags, e.g.
-# `cargo +nightly fuzz run -a c_api fuzz/artifacts/c_api/crash-…` or
-# `cargo +nightly fuzz run -a -s none --target-dir fuzz/target/no-sanitizer
-# scenario fuzz/artifacts/scenario/crash-…`.
+# `cargo fuzz build -a` (release, debug assertions and overflow checks on,
+# AddressSanitizer) on the nightly toolchain, or on the only toolchain with
+# RUSTC_BOOTSTRAP=1. Reproduce a finding with the same flags, e.g.
+# `cargo +nightly fuzz run -a c_api fuzz/artifacts/c_api/crash-…`.
 set -euo pipefail
 
 if [ $# -ne 2 ] || ! [[ $2 =~ ^[0-9]+$ ]]; then
@@ -28,14 +26,14 @@ fuzz=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$fuzz")
 cd "$root"
 
-# Release builds with debug assertions and overflow checks; AddressSanitizer
-# except for `scenario` (safe Rust, and ten times faster without it).
+# Release builds with debug assertions, overflow checks and AddressSanitizer
+# (FUZZ_SANITIZER=none for a faster run without it, in its own target dir).
 flags=(-a)
+if [ "${FUZZ_SANITIZER:-address}" != address ]; then
+  flags+=(-s "$FUZZ_SANITIZER" --target-dir "$fuzz/target/$FUZZ_SANITIZER")
+fi
 case $target in
-  scenario)
-    max_len=16384
-    flags+=(-s none --target-dir "$fuzz/target/no-sanitizer")
-    ;;
+  scenario) max_len=16384 ;;
   gmsh) max_len=4096 ;;
   mfront_metadata) max_len=8192 ;;
   c_api) max_len=2048 ;;
@@ -44,6 +42,16 @@ case $target in
     exit 2
     ;;
 esac
+
+# cargo fuzz needs a nightly compiler: the nightly toolchain where rustup has
+# one, else the installed compiler with its nightly features unlocked
+# (RUSTC_BOOTSTRAP=1; a machine may have a single toolchain).
+if cargo +nightly --version >/dev/null 2>&1; then
+  cargo=(cargo +nightly)
+else
+  export RUSTC_BOOTSTRAP=1
+  cargo=(cargo)
+fi
 
 corpus=$fuzz/corpus/$target
 mkdir -p "$corpus" "$fuzz/artifacts/$target"
@@ -60,12 +68,24 @@ if [ -z "${NSPFEM_OGS_LIB:-}" ] && [ -f "$root/.cache/ogs/libOgsMFrontBehaviour.
   export NSPFEM_OGS_LIB="$root/.cache/ogs/libOgsMFrontBehaviour.so"
 fi
 
+# The mfront_metadata seeds are snapshots of the ogs library's metadata,
+# written here (not committed); without the library the target starts from
+# an empty corpus.
+if [ "$target" = mfront_metadata ] && ! compgen -G "$fuzz/seeds/mfront_metadata/*.bin" >/dev/null; then
+  if [ -n "${NSPFEM_OGS_LIB:-}" ]; then
+    "${cargo[@]}" run --quiet --release --manifest-path "$fuzz/Cargo.toml" \
+      --example mfront_seeds -- "$fuzz/seeds/mfront_metadata"
+  else
+    echo "run.sh: no ogs library (NSPFEM_OGS_LIB): mfront_metadata starts without seeds" >&2
+  fi
+fi
+
 log=$(mktemp "${TMPDIR:-/tmp}/nspfem-fuzz-$target.XXXXXX")
 trap 'rm -f "$log"' EXIT
-cargo +nightly fuzz build "${flags[@]}" "$target"
+"${cargo[@]}" fuzz build "${flags[@]}" "$target"
 set +e
 # shellcheck disable=SC2086
-cargo +nightly fuzz run "${flags[@]}" "$target" "$corpus" "${seeds[@]}" -- \
+"${cargo[@]}" fuzz run "${flags[@]}" "$target" "$corpus" "${seeds[@]}" -- \
   -max_total_time="$seconds" -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
   -print_final_stats=1 ${FUZZ_ARGS:-} >"$log" 2>&1
 rc=$?

@@ -126,7 +126,8 @@ impl Pattern for nspfem_optimisation_report {
     };
 }
 
-/// An out-buffer of `len` values (or NULL) followed by [`GUARD`] guards.
+/// An out-buffer of `len` values (or NULL) between two runs of [`GUARD`]
+/// guards.
 struct Out<T: Pattern> {
     data: Vec<T>,
     len: usize,
@@ -136,7 +137,7 @@ struct Out<T: Pattern> {
 impl<T: Pattern> Out<T> {
     fn new(len: usize, null: bool) -> Out<T> {
         Out {
-            data: vec![T::FILL; len + GUARD],
+            data: vec![T::FILL; GUARD + len + GUARD],
             len,
             null,
         }
@@ -145,26 +146,29 @@ impl<T: Pattern> Out<T> {
         if self.null {
             null_mut()
         } else {
-            self.data.as_mut_ptr()
+            self.data[GUARD..].as_mut_ptr()
         }
     }
     /// Checks the guards, and that nothing was written unless `ok`.
     fn check(&self, what: &str, ok: bool) {
+        let guards = self.data[..GUARD]
+            .iter()
+            .chain(&self.data[GUARD + self.len..]);
         assert!(
-            self.data[self.len..].iter().all(|v| *v == T::FILL),
-            "{what}: wrote past the {} values it was given",
+            guards.into_iter().all(|v| *v == T::FILL),
+            "{what}: wrote outside the {} values it was given",
             self.len
         );
         if !ok {
             assert!(
-                self.data[..self.len].iter().all(|v| *v == T::FILL),
+                self.values().iter().all(|v| *v == T::FILL),
                 "{what}: failed ({}) but wrote its out-argument",
                 last_error()
             );
         }
     }
     fn values(&self) -> &[T] {
-        &self.data[..self.len]
+        &self.data[GUARD..GUARD + self.len]
     }
 }
 
@@ -276,24 +280,11 @@ fn difference(a: &Snapshot, b: &Snapshot) -> String {
     }
 }
 
-/// Whether to check the known defects that are not fixed yet (they are
-/// skipped otherwise, so that fuzzing finds others): `NSPFEM_FUZZ_KNOWN=1`.
-fn check_known() -> bool {
-    static KNOWN: OnceLock<bool> = OnceLock::new();
-    *KNOWN.get_or_init(|| std::env::var_os("NSPFEM_FUZZ_KNOWN").is_some())
-}
-
 /// How a call may change the model when it fails.
 #[derive(Clone, Copy, PartialEq)]
 enum Kind {
     /// Not at all, and it does not step.
     Plain,
-    /// Known defect, not fixed yet
-    /// (`fuzz/regressions/c_api/failed_set_state_unprepares`): a call that
-    /// goes through `Model::material_mut` clears the model's `prepared`
-    /// flag even when it then fails (only the serialised state shows it).
-    /// Checked as `Stepping` unless [`check_known`].
-    MaterialMut,
     /// Not at all; it may step (and count time in the phase timers).
     Stepping,
     /// It may keep part of its work (`advance_to`).
@@ -353,19 +344,15 @@ fn ogs() -> Option<&'static CString> {
     .map(|(c, _)| c)
 }
 
-/// Known defect, not fixed yet (`fuzz/regressions/c_api/close_pair_add_overflow`):
-/// `mesh::close_pair` adds ±1 to the grid cell `floor(x / (1e-6·spacing))`
-/// cast to i64, which overflows (a panic with overflow checks) for a finite
-/// coordinate of `|x| / (1e-6·spacing) ≥ 2^63`. Such models are skipped so
-/// that fuzzing goes on; `NSPFEM_FUZZ_KNOWN=1` tries them.
-fn known_close_pair_overflow(xy: &[f64], spacing: f64) -> bool {
-    let tol = 1e-6 * spacing;
-    !check_known()
-        && tol.is_finite()
-        && tol > 0.0
-        && xy
-            .iter()
-            .any(|&v| v.is_finite() && (v / tol).abs() >= 9.2e18)
+/// The folder this process's checkpoints go to (removed files only, in the
+/// system's temporary folder), so that fuzzing writes nothing elsewhere.
+fn scratch_dir() -> &'static std::path::Path {
+    static DIR: OnceLock<std::path::PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = std::env::temp_dir().join(format!("nspfem-fuzz-c_api-{}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("a scratch folder");
+        d
+    })
 }
 
 fn good_value(name: &CStr) -> f64 {
@@ -480,11 +467,6 @@ impl Host<'_, '_> {
         kind: Kind,
         f: impl FnOnce(*mut nspfem_model) -> nspfem_status,
     ) -> nspfem_status {
-        let kind = match kind {
-            Kind::MaterialMut if check_known() => Kind::Plain,
-            Kind::MaterialMut => Kind::Stepping,
-            k => k,
-        };
         let before = self
             .model_ref()
             .filter(|_| kind != Kind::Partial)
@@ -554,9 +536,6 @@ impl Host<'_, '_> {
         };
         let spacing = self.num(h)?;
         let alpha = self.num(NSPFEM_DEFAULT_ALPHA)?;
-        if known_close_pair_overflow(&xy, spacing) {
-            return Ok(());
-        }
         let null_xy = self.flag()? && claimed != 0;
         let mut out = Out::<*mut nspfem_model>::new(1, self.flag()?);
         let s = nspfem_model_new(
@@ -760,7 +739,7 @@ impl Host<'_, '_> {
         } else {
             nspfem_model_set_external_state
         };
-        self.call("nspfem_model_set_*_state", Kind::MaterialMut, |m| {
+        self.call("nspfem_model_set_*_state", Kind::Plain, |m| {
             f(
                 m,
                 group,
@@ -873,7 +852,7 @@ impl Host<'_, '_> {
                 let groups = self.model_ref().map_or(0, |m| m.materials().len());
                 let group = self.index(groups)?;
                 let c = self.num(100.0)?;
-                self.call("nspfem_model_set_wave_speed", Kind::MaterialMut, |m| {
+                self.call("nspfem_model_set_wave_speed", Kind::Plain, |m| {
                     nspfem_model_set_wave_speed(m, group, c)
                 });
             }
@@ -910,7 +889,6 @@ impl Host<'_, '_> {
         if self.steps_left == 0 {
             return Ok(());
         }
-        self.prepare_first();
         let steps_before = self.model_ref().map_or(0, |m| m.steps());
         match self.pick(5)? {
             0 | 1 => {
@@ -1082,20 +1060,8 @@ impl Host<'_, '_> {
         Ok(())
     }
 
-    /// Known defect, not fixed yet
-    /// (`fuzz/regressions/c_api/failed_step_keeps_prepare`): a call that
-    /// prepares the model (`step`, `settle`, `optimise_mesh`) and then fails
-    /// keeps the preparation (time step, accelerations). Prepared here
-    /// first unless [`check_known`].
-    fn prepare_first(&mut self) {
-        if !check_known() && !self.model.is_null() {
-            assert_ne!(nspfem_model_prepare(self.model), nspfem_status::Panic);
-        }
-    }
-
     fn optimise(&mut self) -> AResult<()> {
         if self.pick(2)? == 0 {
-            self.prepare_first();
             let mut r = Out::<nspfem_optimisation_report>::new(1, self.flag()?);
             let s = self.call("nspfem_model_optimise_mesh", Kind::Stepping, |m| {
                 nspfem_model_optimise_mesh(m, r.ptr())
@@ -1256,30 +1222,73 @@ impl Host<'_, '_> {
                 });
                 g.check("material_index", s == nspfem_status::Ok);
             }
-            _ => {
-                // Checkpoints: nothing to write to, nothing to read.
-                let path = self.string(&[c"/nonexistent/dir/model.ckpt", c""])?;
-                let p = path.as_ref().map_or(null(), |c| c.as_ptr());
-                if self.flag()? {
-                    let mut o = Out::<*mut nspfem_model>::new(1, self.flag()?);
-                    let s = nspfem_model_load(p, o.ptr());
-                    assert_ne!(
-                        s,
-                        nspfem_status::Panic,
-                        "nspfem_model_load panicked: {}",
-                        last_error()
-                    );
-                    o.check("nspfem_model_load", s == nspfem_status::Ok);
-                    if s == nspfem_status::Ok {
-                        nspfem_model_free(o.values()[0]);
-                    }
-                } else {
-                    self.call("nspfem_model_save", Kind::Plain, |m| {
-                        nspfem_model_save(m, p)
-                    });
-                }
-            }
+            _ => self.checkpoint()?,
         }
+        Ok(())
+    }
+
+    /// `nspfem_model_save` / `nspfem_model_load` on a path in the harness's
+    /// scratch folder (any bytes, made one file name there), one that cannot
+    /// be written, or NULL. A saved model is loaded back and must equal the
+    /// model; the file is removed.
+    fn checkpoint(&mut self) -> AResult<()> {
+        let name = self.string(&[c"model.ckpt", c"/nonexistent/dir/model.ckpt", c""])?;
+        // A file name in the scratch folder: no separators, never `.`/`..`.
+        let path = name.map(|c| {
+            let b = c.to_bytes();
+            if b.starts_with(b"/") || b.is_empty() {
+                c
+            } else {
+                let mut p = scratch_dir().as_os_str().as_encoded_bytes().to_vec();
+                p.extend(b"/f");
+                p.extend(b.iter().map(|&x| if x == b'/' { b'_' } else { x }));
+                CString::new(p).expect("no NUL")
+            }
+        });
+        let p = path.as_ref().map_or(null(), |c| c.as_ptr());
+        if self.flag()? {
+            let mut o = Out::<*mut nspfem_model>::new(1, self.flag()?);
+            let s = nspfem_model_load(p, o.ptr());
+            assert_ne!(
+                s,
+                nspfem_status::Panic,
+                "nspfem_model_load panicked: {}",
+                last_error()
+            );
+            o.check("nspfem_model_load", s == nspfem_status::Ok);
+            if s == nspfem_status::Ok {
+                nspfem_model_free(o.values()[0]);
+            }
+            return Ok(());
+        }
+        let s = self.call("nspfem_model_save", Kind::Plain, |m| {
+            nspfem_model_save(m, p)
+        });
+        if s != nspfem_status::Ok {
+            return Ok(());
+        }
+        let path = path.expect("saved to a path");
+        let mut o = Out::<*mut nspfem_model>::new(1, false);
+        let l = nspfem_model_load(path.as_ptr(), o.ptr());
+        assert_eq!(
+            l,
+            nspfem_status::Ok,
+            "a saved model does not load: {}",
+            last_error()
+        );
+        let loaded = o.values()[0];
+        let a = snapshot(self.model_ref().expect("saved a model"), true);
+        // SAFETY: `loaded` is the live handle nspfem_model_load just wrote.
+        let b = snapshot(unsafe { &*loaded }.model(), true);
+        assert!(
+            a.numbers == b.numbers && a.bytes == b.bytes && a.full == b.full,
+            "the loaded checkpoint differs from the saved model: {}",
+            difference(&a, &b)
+        );
+        nspfem_model_free(loaded);
+        let _ = std::fs::remove_file(
+            <std::ffi::OsStr as std::os::unix::ffi::OsStrExt>::from_bytes(path.to_bytes()),
+        );
         Ok(())
     }
 

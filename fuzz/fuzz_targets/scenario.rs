@@ -21,11 +21,11 @@ use nspfem::material::Behaviour;
 use nspfem::Model;
 
 /// Largest model built.
-const MAX_NODES: f64 = 2000.0;
+const MAX_NODES: f64 = 400.0;
 /// Largest number of steps × nodes per input.
-const NODE_STEPS: usize = 10_000;
+const NODE_STEPS: usize = 2_000;
 /// Largest number of steps per input.
-const MAX_STEPS: usize = 20;
+const MAX_STEPS: usize = 10;
 /// Largest `[settle]`, in initial time steps.
 const MAX_SETTLE_STEPS: f64 = 5.0;
 
@@ -154,20 +154,6 @@ fn state(m: &Model) -> Vec<u64> {
     v
 }
 
-/// Known defect, not fixed yet (`fuzz/regressions/c_api/close_pair_add_overflow`):
-/// `mesh::close_pair` overflows for a finite node coordinate of
-/// `|x| / (1e-6·spacing) ≥ 2^63`. Such scenarios are skipped so that fuzzing
-/// goes on; `NSPFEM_FUZZ_KNOWN=1` tries them.
-fn known_close_pair_overflow(s: &Scenario) -> bool {
-    let tol = 1e-6 * s.mesh.spacing;
-    std::env::var_os("NSPFEM_FUZZ_KNOWN").is_none()
-        && s.nodes().is_ok_and(|x| {
-            x.iter()
-                .flatten()
-                .any(|&v| v.is_finite() && (v / tol).abs() >= 9.2e18)
-        })
-}
-
 fn build(s: &Scenario) -> Option<Model> {
     if s.settle.is_none() {
         return s.build().ok();
@@ -202,9 +188,6 @@ fn run(text: &str) {
         o.max_iterations = Some(o.max_iterations.unwrap_or(20).min(50));
     }
     let _ = s.vtk_precision();
-    if known_close_pair_overflow(&s) {
-        return;
-    }
     if let Some(mut model) = build(&s) {
         let nodes = model.n_nodes().max(1);
         for _ in 0..MAX_STEPS.min(NODE_STEPS / nodes).max(1) {

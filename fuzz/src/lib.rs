@@ -17,6 +17,7 @@
 //! read as UTF-8, invalid sequences replaced.
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use nspfem::material::mfront::symbols::{Symbol, SymbolMap};
 use nspfem::material::Hypothesis;
@@ -30,6 +31,16 @@ pub fn ogs_lib() -> Option<PathBuf> {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.cache/ogs/libOgsMFrontBehaviour.so")
         });
     p.is_file().then_some(p)
+}
+
+/// Whether a target checks the known defect `name` (not fixed yet; its
+/// reproducer is `fuzz/regressions/<target>/<name>`). Unchecked defects are
+/// skipped, so that fuzzing can find others. `NSPFEM_FUZZ_KNOWN` names the
+/// checked ones: `all`, or a comma-separated list of names.
+pub fn check_known(name: &str) -> bool {
+    static KNOWN: OnceLock<String> = OnceLock::new();
+    let known = KNOWN.get_or_init(|| std::env::var("NSPFEM_FUZZ_KNOWN").unwrap_or_default());
+    known == "all" || known.split(',').any(|k| k.trim() == name)
 }
 
 /// The hypotheses an input can pick.
