@@ -283,3 +283,17 @@ fn probes_select_on_the_scenario_positions_after_settle() {
     let (ok, err) = run("settled_probe", &text);
     assert!(ok, "{err}");
 }
+
+#[test]
+fn unknown_vtk_format_options_are_named() {
+    assert_fails(
+        "compressor",
+        &format!("{GOOD}\n[output]\nvtk_compressor = \"bzip2\"\n"),
+        &["output.vtk_compressor", "bzip2", "\"zlib\" or \"lzma\""],
+    );
+    assert_fails(
+        "precision",
+        &format!("{GOOD}\n[output]\nvtk_precision = \"float16\"\n"),
+        &["output.vtk_precision", "float16"],
+    );
+}

@@ -43,15 +43,18 @@ from vtk.util.numpy_support import vtk_to_numpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# Scenario, simulated end time of the short run, library it needs (env var).
+# Scenario, simulated end time of the short run, library it needs (env var),
+# and `[output]` keys set in a copy of the scenario (the other VTU formats).
 CASES = [
-    ("vibration.toml", 4.0, None),
-    ("rolling_slip.toml", 0.5, None),
-    ("rolling_stick.toml", 0.5, None),
-    ("anchor.toml", 0.5, None),
-    ("slope.toml", 0.5, None),
-    ("column_collapse.toml", 0.2, "NSPFEM_OGS_LIB"),
-    ("slope_mfront.toml", 0.2, "NSPFEM_VOCE_LIB"),
+    ("vibration.toml", 4.0, None, {}),
+    ("rolling_slip.toml", 0.5, None, {}),
+    ("rolling_stick.toml", 0.5, None, {}),
+    ("anchor.toml", 0.5, None, {}),
+    ("slope.toml", 0.5, None, {}),
+    ("column_collapse.toml", 0.2, "NSPFEM_OGS_LIB", {}),
+    ("slope_mfront.toml", 0.2, "NSPFEM_VOCE_LIB", {}),
+    ("vibration.toml", 4.0, None, {"vtk_compressor": "lzma"}),
+    ("slope.toml", 0.5, None, {"vtk_compressor": "zlib", "vtk_precision": "float64"}),
 ]
 
 REL = 2e-6
@@ -140,8 +143,35 @@ def node_set(scn, name, x0):
     return np.nonzero(keep)[0]
 
 
-def check_case(nspfem, scenario, end, out):
+def with_output(text, keys):
+    """The scenario text with the `[output]` keys set (added to its table)."""
+    lines = "".join(f'{k} = "{v}"\n' for k, v in keys.items())
+    text = "".join(line for line in text.splitlines(keepends=True)
+                   if line.split("=")[0].strip() not in keys)
+    if "\n[output]\n" in text:
+        return text.replace("\n[output]\n", "\n[output]\n" + lines, 1)
+    return text + "\n[output]\n" + lines
+
+
+def header_attributes(path):
+    """The VTKFile element's attributes and the DataArray types, from the
+    file's XML header (before the appended data)."""
+    with open(path, "rb") as f:
+        head = f.read(1 << 16).split(b"<AppendedData")[0].decode()
+    root = ET.fromstring(head + "</VTKFile>" if "</VTKFile>" not in head else head)
+    types = {a.get("Name", "points"): a.get("type") for a in root.iter("DataArray")}
+    return root.attrib, types
+
+
+def check_case(nspfem, scenario, end, out, output):
     scn_path = os.path.join(ROOT, "examples", scenario)
+    if output:
+        with open(scn_path) as f:
+            text = with_output(f.read(), output)
+        scn_path = os.path.join(out, "variant_" + scenario)
+        with open(scn_path, "w") as f:
+            f.write(text)
+        out = os.path.join(out, "out")
     with open(scn_path, "rb") as f:
         scn = tomllib.load(f)
     run = subprocess.run(
@@ -164,6 +194,16 @@ def check_case(nspfem, scenario, end, out):
     for ds, t in zip(sets, data[:, 0]):
         check(os.path.isfile(os.path.join(out, ds.get("file"))), f"missing {ds.get('file')}")
         close(float(ds.get("timestep")), t, max(abs(t), 1e-12) * 1e4, "pvd time")
+    # The format asked for, as the header states it.
+    attrs, types = header_attributes(os.path.join(out, sets[-1].get("file")))
+    asked = scn.get("output", {})
+    compressor = {"zlib": "vtkZLibDataCompressor", "lzma": "vtkLZMADataCompressor"}[
+        asked.get("vtk_compressor", "zlib")]
+    check(attrs.get("compressor") == compressor and attrs.get("header_type") == "UInt64",
+          f"VTKFile attributes {attrs}")
+    float_type = {"float32": "Float32", "float64": "Float64"}[asked.get("vtk_precision", "float32")]
+    check(types["points"] == types["stress"] == float_type and types["TimeValue"] == "Float64",
+          f"array types {types}")
     first = read_vtk(os.path.join(out, sets[0].get("file")))
     last_name = os.path.join(out, sets[-1].get("file"))
     last = read_vtk(last_name)
@@ -232,7 +272,8 @@ def check_case(nspfem, scenario, end, out):
         mv = np.asarray(m.point_data[name], dtype=float).reshape(val.shape)
         check(np.array_equal(mv, val, equal_nan=True), f"meshio: `{name}` differs from VTK's")
     size = sum(os.path.getsize(os.path.join(out, d.get("file"))) for d in sets)
-    return (f"{n} points, {last['n_cells']} triangles, {len(sets)} frames ({size / 1e6:.2f} MB), "
+    return (f"{compressor}, {float_type}: "
+            f"{n} points, {last['n_cells']} triangles, {len(sets)} frames ({size / 1e6:.2f} MB), "
             f"{len(last['arrays'])} arrays; probes checked: {', '.join(checked) or 'none'}")
 
 
@@ -241,14 +282,14 @@ def main():
         sys.exit(__doc__)
     nspfem = os.path.abspath(sys.argv[1])
     passed = failed = skipped = 0
-    for scenario, end, env in CASES:
+    for scenario, end, env, output in CASES:
         if env and not os.path.isfile(os.environ.get(env, "")):
             print(f"skipped: {scenario} needs ${env} (the library it loads)")
             skipped += 1
             continue
         with tempfile.TemporaryDirectory(prefix="nspfem-vtk-") as out:
             try:
-                what = check_case(nspfem, scenario, end, out)
+                what = check_case(nspfem, scenario, end, out, output)
                 print(f"ok: {scenario} to t = {end} s: {what}")
                 passed += 1
             except (Failure, KeyError, ValueError, subprocess.TimeoutExpired) as e:

@@ -531,8 +531,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         }
     }
     let mut history = History::new(columns);
-    let precision = s.vtk_precision()?;
-    let mut vtk = VtkSeries::new(out_dir, precision);
+    let format = s.vtk_format()?;
+    let mut vtk = VtkSeries::new(out_dir, format);
     let end = opts.end_time.unwrap_or(s.time.end);
     let interval = s.time.output_interval;
     let n_out = (end / interval).round().max(1.0) as usize;
@@ -619,7 +619,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             if let Some(ck) = &opts.restart {
                 copy_frames(ck, out_dir, &st.vtk_entries)?;
             }
-            vtk = VtkSeries::resume(out_dir, precision, st.vtk_entries);
+            vtk = VtkSeries::resume(out_dir, format, st.vtk_entries);
         }
     }
     let bar = if opts.progress {
@@ -941,7 +941,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "interrupted": stopped,
         "restarted_from": opts.restart.as_ref().map(|p| p.display().to_string()),
         "checkpoint": last_checkpoint.as_ref().map(|p| p.display().to_string()),
-        "vtk_precision": format!("{precision:?}"),
+        "vtk_precision": format!("{:?}", format.precision),
+        "vtk_compressor": format!("{:?}", format.compressor),
     });
     let spath = out_dir.join("summary.json");
     std::fs::write(

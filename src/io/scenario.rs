@@ -284,6 +284,9 @@ pub struct OutputSpec {
     /// `"float64"`.
     #[serde(default)]
     pub vtk_precision: Option<String>,
+    /// Compression of the VTK files: `"zlib"` (default) or `"lzma"`.
+    #[serde(default)]
+    pub vtk_compressor: Option<String>,
 }
 
 /// `[analysis]`: figures computed at the end of a run.
@@ -648,6 +651,23 @@ impl Scenario {
         }
     }
 
+    /// How the VTK files are written (`[output] vtk_precision` and
+    /// `vtk_compressor`).
+    pub fn vtk_format(&self) -> Result<crate::io::vtk::Format> {
+        let compressor = match &self.output.vtk_compressor {
+            None => crate::io::vtk::Compressor::default(),
+            Some(c) => crate::io::vtk::Compressor::parse(c).ok_or_else(|| {
+                self.err(format!(
+                    "output.vtk_compressor: `{c}` is not \"zlib\" or \"lzma\""
+                ))
+            })?,
+        };
+        Ok(crate::io::vtk::Format {
+            precision: self.vtk_precision()?,
+            compressor,
+        })
+    }
+
     fn err(&self, what: impl Into<String>) -> Error {
         Error::Scenario {
             path: self.path.clone(),
@@ -656,7 +676,7 @@ impl Scenario {
     }
 
     fn check(&self) -> Result<()> {
-        self.vtk_precision()?;
+        self.vtk_format()?;
         for (k, p) in self.published.iter().enumerate() {
             let at = format!("published[{k}] (`{}`)", p.label);
             if !self.probes.iter().any(|q| q.name == p.probe) {

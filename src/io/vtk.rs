@@ -2,15 +2,20 @@
 //! `result.pvd` collection with the time values, for ParaView.
 //!
 //! The files are VTK XML format 1.0, binary, zlib-compressed
-//! (`compressor="vtkZLibDataCompressor"`, `header_type="UInt64"`), every data
+//! (`compressor="vtkZLibDataCompressor"`, the default) or LZMA-compressed
+//! (`"vtkLZMADataCompressor"`, [`Compressor::Lzma`]: about a fifth smaller
+//! and four times slower to write; VTK, ParaView and meshio read both), with
+//! `header_type="UInt64"`, every data
 //! array in the `AppendedData` section with `encoding="raw"`, as VTK's own
 //! writer does in its default (appended) mode without base64. The layout of
 //! a compressed array is VTK's: a header of `3 + nblocks` `UInt64` (number of
 //! blocks, uncompressed block size, uncompressed size of a partial last block
 //! or 0, then the compressed size of each block), followed by the
-//! zlib-compressed blocks of 32 KiB; each `DataArray` gives its `offset` from
-//! the byte after the `_` that opens the appended data. The arrays are
-//! compressed in parallel (rayon), level 6.
+//! compressed blocks (zlib streams of 32 KiB blocks, level 6; or `.xz`
+//! streams with a CRC32 check, as `lzma_easy_buffer_encode` writes them, of
+//! 1 MiB blocks, preset 1); each `DataArray` gives its `offset` from the byte
+//! after the `_` that opens the appended data. The arrays are compressed in
+//! parallel (rayon).
 //!
 //! Points and point data are `Float32` ([`Precision::Float32`], the default)
 //! or `Float64`; the time is always `Float64`. The cells are the kept
@@ -39,14 +44,79 @@ use crate::error::{Error, Result};
 use crate::material::tensor::SQRT2;
 use crate::solver::Model;
 
-/// Uncompressed size of a compression block, bytes (VTK's default).
-const BLOCK: usize = 1 << 15;
+/// The compression of the appended data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compressor {
+    /// `vtkZLibDataCompressor`, 32 KiB blocks (VTK's default block size).
+    #[default]
+    Zlib,
+    /// `vtkLZMADataCompressor`, 1 MiB blocks: the slope's frames are about
+    /// 16 % smaller than with zlib, and take about four times as long to
+    /// compress.
+    Lzma,
+}
+
+impl Compressor {
+    /// Parses `"zlib"` or `"lzma"`.
+    pub fn parse(s: &str) -> Option<Compressor> {
+        match s {
+            "zlib" => Some(Compressor::Zlib),
+            "lzma" => Some(Compressor::Lzma),
+            _ => None,
+        }
+    }
+
+    fn vtk_name(self) -> &'static str {
+        match self {
+            Compressor::Zlib => "vtkZLibDataCompressor",
+            Compressor::Lzma => "vtkLZMADataCompressor",
+        }
+    }
+
+    /// Uncompressed size of a block, bytes.
+    fn block(self) -> usize {
+        match self {
+            Compressor::Zlib => 1 << 15,
+            Compressor::Lzma => 1 << 20,
+        }
+    }
+
+    fn compress(self, b: &[u8]) -> Vec<u8> {
+        // Writing into a Vec cannot fail.
+        match self {
+            Compressor::Zlib => {
+                let mut z = ZlibEncoder::new(Vec::with_capacity(b.len() / 2), Compression::new(6));
+                z.write_all(b).expect("in-memory write");
+                z.finish().expect("in-memory write")
+            }
+            Compressor::Lzma => {
+                let stream =
+                    liblzma::stream::Stream::new_easy_encoder(1, liblzma::stream::Check::Crc32)
+                        .expect("the LZMA encoder of preset 1 with CRC32 exists");
+                let mut z =
+                    liblzma::write::XzEncoder::new_stream(Vec::with_capacity(b.len() / 2), stream);
+                z.write_all(b).expect("in-memory write");
+                z.finish().expect("in-memory write")
+            }
+        }
+    }
+}
+
+/// How the `.vtu` files are written: the floating-point type and the
+/// compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Format {
+    /// Floating-point type of the points and point data.
+    pub precision: Precision,
+    /// Compression of the appended data.
+    pub compressor: Compressor,
+}
 
 /// Writes the `.vtu` files and the `.pvd` collection of a run.
 #[derive(Debug, Clone)]
 pub struct VtkSeries {
     dir: PathBuf,
-    precision: Precision,
+    format: Format,
     entries: Vec<(f64, String)>,
     /// Wall time spent writing, s.
     write_seconds: f64,
@@ -134,20 +204,18 @@ impl Array {
     }
 
     /// The array compressed as VTK lays it out in appended data: the
-    /// `UInt64` header, then the zlib-compressed blocks.
-    fn compressed(&self, level: Compression) -> Vec<u8> {
-        let blocks: Vec<&[u8]> = self.bytes.chunks(BLOCK).collect();
+    /// `UInt64` header, then the compressed blocks.
+    fn compressed(&self, compressor: Compressor) -> Vec<u8> {
+        let block = compressor.block();
+        let blocks: Vec<&[u8]> = self.bytes.chunks(block).collect();
         let mut header: Vec<u64> = vec![
             blocks.len() as u64,
-            BLOCK as u64,
-            (self.bytes.len() % BLOCK) as u64,
+            block as u64,
+            (self.bytes.len() % block) as u64,
         ];
         let mut data = Vec::with_capacity(self.bytes.len() / 2);
         for b in &blocks {
-            let mut z = ZlibEncoder::new(Vec::with_capacity(b.len() / 2), level);
-            // Writing into a Vec cannot fail.
-            z.write_all(b).expect("in-memory write");
-            let c = z.finish().expect("in-memory write");
+            let c = compressor.compress(b);
             header.push(c.len() as u64);
             data.extend_from_slice(&c);
         }
@@ -238,10 +306,12 @@ fn arrays(model: &Model, precision: Precision) -> Vec<Array> {
 }
 
 /// The whole `.vtu` file of `model`'s current state.
-pub fn vtu_file(model: &Model, precision: Precision) -> Vec<u8> {
-    let arrays = arrays(model, precision);
-    let level = Compression::new(6);
-    let blobs: Vec<Vec<u8>> = arrays.par_iter().map(|a| a.compressed(level)).collect();
+pub fn vtu_file(model: &Model, format: Format) -> Vec<u8> {
+    let arrays = arrays(model, format.precision);
+    let blobs: Vec<Vec<u8>> = arrays
+        .par_iter()
+        .map(|a| a.compressed(format.compressor))
+        .collect();
     let mut offsets = Vec::with_capacity(blobs.len());
     let mut at = 0;
     for b in &blobs {
@@ -261,7 +331,7 @@ pub fn vtu_file(model: &Model, precision: Precision) -> Vec<u8> {
         head,
         "<?xml version=\"1.0\"?>\n\
          <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
-         header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">\n\
+         header_type=\"UInt64\" compressor=\"{}\">\n\
          <UnstructuredGrid>\n\
          <FieldData>\n{}</FieldData>\n\
          <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n\
@@ -271,6 +341,7 @@ pub fn vtu_file(model: &Model, precision: Precision) -> Vec<u8> {
          </Piece>\n\
          </UnstructuredGrid>\n\
          <AppendedData encoding=\"raw\">\n_",
+        format.compressor.vtk_name(),
         section("FieldData"),
         model.n_nodes(),
         model.mesh().triangles().len(),
@@ -289,16 +360,16 @@ pub fn vtu_file(model: &Model, precision: Precision) -> Vec<u8> {
 
 impl VtkSeries {
     /// A series written into `dir`.
-    pub fn new(dir: &Path, precision: Precision) -> VtkSeries {
-        VtkSeries::resume(dir, precision, Vec::new())
+    pub fn new(dir: &Path, format: Format) -> VtkSeries {
+        VtkSeries::resume(dir, format, Vec::new())
     }
 
     /// A series that continues `entries` (time, file name) already written
     /// into `dir` (a restarted run).
-    pub fn resume(dir: &Path, precision: Precision, entries: Vec<(f64, String)>) -> VtkSeries {
+    pub fn resume(dir: &Path, format: Format, entries: Vec<(f64, String)>) -> VtkSeries {
         VtkSeries {
             dir: dir.to_path_buf(),
-            precision,
+            format,
             entries,
             write_seconds: 0.0,
             bytes: 0,
@@ -316,7 +387,7 @@ impl VtkSeries {
         let name = format!("step_{:05}.vtu", self.entries.len());
         let path = self.dir.join(&name);
         let t0 = std::time::Instant::now();
-        let file = vtu_file(model, self.precision);
+        let file = vtu_file(model, self.format);
         std::fs::write(&path, &file).map_err(|e| Error::io(&path, e))?;
         self.entries.push((model.time(), name));
         self.write_pvd()?;
