@@ -73,6 +73,38 @@ module nspfem
     real(c_double) :: h_min_before, h_min_after   ! m
   end type nspfem_optimisation_report
 
+  ! The arrays of one material group for one step, handed to a host
+  ! behaviour's integrate callback (nspfem_host_points; see nspfem.h). The
+  ! pointers are C arrays: use c_f_pointer, e.g. stress1(4, n), isv1(n_isv, n).
+  type, bind(c) :: nspfem_host_points
+    integer(c_size_t) :: n               ! points (nodes) of the group
+    real(c_double) :: dt                 ! s
+    type(c_ptr) :: nodes                 ! size_t(n), 0-based node indices
+    type(c_ptr) :: strain0, dstrain      ! double(4, n), (xx, yy, zz, sqrt2 xy)
+    type(c_ptr) :: stress0               ! double(4, n), Pa
+    type(c_ptr) :: stress1               ! out: double(4, n), holds stress0
+    type(c_ptr) :: isv0                  ! double(n_isv, n)
+    type(c_ptr) :: isv1                  ! out: double(n_isv, n), holds isv0
+    integer(c_size_t) :: n_isv
+    type(c_ptr) :: material_properties   ! double(n_mp, n)
+    integer(c_size_t) :: n_mp
+  end type nspfem_host_points
+
+  ! The callbacks of a host behaviour (nspfem_host_callbacks): c_funloc of
+  ! bind(c) procedures, c_null_funptr for the optional ones.
+  !   integer(c_int32_t) function integrate(user, points, failed_point, rdt, &
+  !       message, message_len) bind(c)   ! user: type(c_ptr), value;
+  !       ! points: type(nspfem_host_points), intent(in); failed_point:
+  !       ! integer(c_size_t); rdt: real(c_double);
+  !       ! message: character(kind=c_char) dimension(*); message_len: value
+  !   subroutine step_outcome(user, accepted) bind(c)  ! accepted: int32, value
+  !   subroutine destroy(user) bind(c)
+  type, bind(c) :: nspfem_host_callbacks
+    type(c_funptr) :: integrate
+    type(c_funptr) :: step_outcome
+    type(c_funptr) :: destroy
+  end type nspfem_host_callbacks
+
   interface
     ! --- library, errors ----------------------------------------------------
     function nspfem_version() bind(c, name="nspfem_version")
@@ -102,6 +134,18 @@ module nspfem
       character(kind=c_char), dimension(*), intent(in) :: name
       type(c_ptr), intent(out) :: out
       integer(c_int) :: nspfem_behaviour_builtin
+    end function
+    function nspfem_behaviour_new_host(name, isv_names, n_isv, mp_names, n_mp, &
+        wave_speed, callbacks, user, out) bind(c, name="nspfem_behaviour_new_host")
+      import :: c_int, c_char, c_ptr, c_size_t, c_double, nspfem_host_callbacks
+      character(kind=c_char), dimension(*), intent(in) :: name
+      type(c_ptr), dimension(*), intent(in) :: isv_names, mp_names
+      integer(c_size_t), value :: n_isv, n_mp
+      real(c_double), value :: wave_speed
+      type(nspfem_host_callbacks), intent(in) :: callbacks
+      type(c_ptr), value :: user
+      type(c_ptr), intent(out) :: out
+      integer(c_int) :: nspfem_behaviour_new_host
     end function
     function nspfem_behaviour_load_mfront(library, name, hypothesis, out) &
         bind(c, name="nspfem_behaviour_load_mfront")

@@ -11,7 +11,8 @@
  * - Every array comes with its length, which is checked (getters want the
  *   exact length). Out-arrays and out-parameters are written only on success.
  *   No call keeps a host pointer after it returns: arrays and strings are
- *   copied.
+ *   copied (the one exception: the `user` pointer of a host behaviour, kept
+ *   until its destroy callback, and that of a step callback).
  * - NaN and infinite inputs are rejected (NSPFEM_STATUS_INVALID_INPUT).
  * - Node indices are 0-based, in the order of the coordinates given to
  *   nspfem_model_new; 2-vectors are stored flat: x0, y0, x1, y1, ...
@@ -265,6 +266,121 @@ typedef struct nspfem_optimisation_report {
  * thread, let it read a flag that thread sets.
  */
 typedef int32_t (*nspfem_step_callback)(double time, double dt, uint64_t steps, void *user);
+
+/**
+ * The arrays of one material group for one step, handed to the host's
+ * `integrate` callback. Symmetric tensors have 4 components per point in
+ * MFront's plane-strain convention `(xx, yy, zz, √2·xy)`; strains are
+ * total (small) strains, stresses Cauchy stresses in Pa. All pointers are
+ * valid only during the callback; the `const` arrays must not be written.
+ */
+typedef struct nspfem_host_points {
+  /**
+   * Points (= nodes) of the material group.
+   */
+  size_t n;
+  /**
+   * Time step, s.
+   */
+  double dt;
+  /**
+   * The model's node index of each point (`n`).
+   */
+  const size_t *nodes;
+  /**
+   * Total strain at the start of the step (`4 n`).
+   */
+  const double *strain0;
+  /**
+   * Strain increment over the step (`4 n`).
+   */
+  const double *dstrain;
+  /**
+   * Stress at the start of the step, Pa (`4 n`).
+   */
+  const double *stress0;
+  /**
+   * Output: stress at the end of the step, Pa (`4 n`); holds `stress0`
+   * on entry.
+   */
+  double *stress1;
+  /**
+   * Internal state at the start of the step (`n · n_isv`).
+   */
+  const double *isv0;
+  /**
+   * Output: internal state at the end of the step (`n · n_isv`); holds
+   * `isv0` on entry.
+   */
+  double *isv1;
+  /**
+   * Internal state values per point (the names given at creation).
+   */
+  size_t n_isv;
+  /**
+   * Material properties (`n · n_mp`), in the order of the names given
+   * at creation, as set by `nspfem_model_add_material`.
+   */
+  const double *material_properties;
+  /**
+   * Material properties per point.
+   */
+  size_t n_mp;
+} nspfem_host_points;
+
+/**
+ * The callbacks of a host behaviour (see `nspfem_behaviour_new_host`).
+ *
+ * `integrate` (required) integrates a whole material group over one step:
+ * it writes `stress1` (and `isv1`) and returns 0, or returns non-zero for
+ * a failure and may then set `*failed_point` (index within the group, 0 by
+ * default), `*rdt` (a proposed time-step ratio in (0, 1); 0, the default,
+ * lets the solver choose) and a NUL-terminated message of at most
+ * `message_len` bytes into `message`. The solver then retries the step with
+ * a smaller time step (up to its retry limit); the model stays exactly as
+ * before the step. A non-finite stress written on success counts as a
+ * failure of that point.
+ *
+ * `step_outcome` (optional, may be NULL) is called once after every
+ * `integrate` call, before the next one, when the fate of that trial is
+ * known: `accepted` = 1 when its results became the model's state (the
+ * step was committed, or a mesh optimisation's re-integration kept), 0
+ * when they were discarded (this or another group failed, the step failed
+ * later, or it is retried). A host keeping state of its own per point
+ * keeps its trial state aside until then. A failed `nspfem_model_settle`
+ * restores the model as before the call but cannot undo the settling
+ * steps a host accepted.
+ *
+ * `destroy` (optional, may be NULL) is called once, when the last
+ * reference to the behaviour goes (the handle freed and every model using
+ * it freed), so that the host can release `user`.
+ *
+ * Every callback is called on the thread that calls the stepping function
+ * (`nspfem_model_step`, `advance_to`, `settle`, `optimise_mesh`), for one
+ * group at a time, never concurrently for one behaviour; it must not call
+ * nspfem functions on the model being stepped, must return (no `longjmp`,
+ * no C++ exception across it) and must write nothing outside `stress1` and
+ * `isv1`.
+ */
+typedef struct nspfem_host_callbacks {
+  /**
+   * Integrates one group over one step; 0 on success.
+   */
+  int32_t (*integrate)(void *user,
+                       const struct nspfem_host_points *points,
+                       size_t *failed_point,
+                       double *rdt,
+                       char *message,
+                       size_t message_len);
+  /**
+   * The fate of the last `integrate` call (1 accepted, 0 discarded).
+   */
+  void (*step_outcome)(void *user, int32_t accepted);
+  /**
+   * Releases `user` when the behaviour goes.
+   */
+  void (*destroy)(void *user);
+} nspfem_host_callbacks;
 
 /**
  * What one step did (written by `nspfem_model_step`).
@@ -621,6 +737,39 @@ enum nspfem_status nspfem_last_error_copy(char *buf, size_t buf_len, size_t *req
  * `"NSPFEM_STATUS_UNKNOWN"` for a value that is not a status. Never NULL.
  */
 const char *nspfem_status_name(int32_t status);
+
+/**
+ * Creates a behaviour integrated by the host and writes a new handle to
+ * `*out` (free it with `nspfem_behaviour_free`; a model using it keeps its
+ * own reference).
+ *
+ * `name` names it in messages. `isv_names` (`n_isv` NUL-terminated names)
+ * are its scalar internal state variables (read and set by name as for
+ * any behaviour; `n · n_isv` values per group in `isv0`/`isv1`), and
+ * `mp_names` (`n_mp` names) its material properties (given to
+ * `nspfem_model_add_material` by these names). `wave_speed` is the P-wave
+ * speed (m/s) for the CFL time step, or 0: then it follows per node from
+ * the material properties `YoungModulus` (Pa) and `PoissonRatio` (which
+ * `mp_names` must hold) and the density, as for the built-in laws;
+ * `nspfem_model_set_wave_speed` can override it per material. Plane
+ * strain; its external state variable is `Temperature` (K).
+ *
+ * `callbacks` is copied; `integrate` must not be NULL (see
+ * `nspfem_host_callbacks` for when each is called). `user` is handed back
+ * to every callback and not read by nspfem; unlike other arguments it is
+ * kept, until `destroy`. Fails with `NSPFEM_STATUS_INVALID_INPUT` for an
+ * empty or repeated name or a bad wave speed; `*out` is then not written
+ * and `destroy` is not called.
+ */
+enum nspfem_status nspfem_behaviour_new_host(const char *name,
+                                             const char *const *isv_names,
+                                             size_t n_isv,
+                                             const char *const *mp_names,
+                                             size_t n_mp,
+                                             double wave_speed,
+                                             const struct nspfem_host_callbacks *callbacks,
+                                             void *user,
+                                             struct nspfem_behaviour **out);
 
 /**
  * Creates a model of `n_nodes` nodes whose coordinates (m) are

@@ -79,7 +79,7 @@ fn names(info: &BehaviourInfo, kind: i32) -> Result<Names<'_>, Failure> {
     })
 }
 
-fn new_handle(b: Arc<dyn Behaviour>) -> *mut nspfem_behaviour {
+pub(crate) fn new_handle(b: Arc<dyn Behaviour>) -> *mut nspfem_behaviour {
     Box::into_raw(Box::new(nspfem_behaviour { inner: b }))
 }
 

@@ -40,6 +40,7 @@ pub mod checkpoint;
 pub mod contact;
 pub mod control;
 pub mod error;
+pub mod host;
 pub mod model;
 pub mod query;
 
@@ -48,6 +49,7 @@ pub use checkpoint::*;
 pub use contact::*;
 pub use control::*;
 pub use error::*;
+pub use host::*;
 pub use model::*;
 pub use query::*;
 

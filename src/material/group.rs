@@ -484,6 +484,9 @@ impl MaterialGroup {
             density: &self.density,
             tangent: None,
         };
+        if self.behaviour.whole_group() {
+            return self.behaviour.integrate_nodes(dt, &self.nodes, points);
+        }
         integrate_parallel(
             self.behaviour.as_ref(),
             &self.sizes,
@@ -491,6 +494,12 @@ impl MaterialGroup {
             Tangent::None,
             points,
         )
+    }
+
+    /// Tells the behaviour the fate of its last integration (see
+    /// [`Behaviour::step_outcome`]).
+    pub(crate) fn step_outcome(&self, accepted: bool) {
+        self.behaviour.step_outcome(accepted);
     }
 
     /// End-of-step stress of group node `i` (valid after [`Self::integrate`]).

@@ -11,6 +11,7 @@
 
 pub mod builtin;
 mod group;
+pub mod host;
 pub mod mfront;
 #[cfg(feature = "mgis")]
 pub mod mgis;
@@ -341,6 +342,8 @@ pub enum WaveSpeedSource {
     User,
     /// Not known yet: the behaviour reports none and none was given.
     Unknown,
+    /// Given by the host that integrates the behaviour (`material::host`).
+    Host,
 }
 
 /// Where a behaviour comes from, so that it can be loaded again (what a
@@ -396,6 +399,29 @@ pub trait Behaviour: Send + Sync + fmt::Debug {
     /// and `isv1` (and `tangent` when given and requested). On failure returns
     /// the first failing point.
     fn integrate(&self, dt: f64, tangent: Tangent, points: Points<'_>) -> Result<(), PointFailure>;
+
+    /// Whether the solver hands the whole group to one
+    /// [`Behaviour::integrate_nodes`] call on the stepping thread (a host
+    /// behaviour) instead of splitting it over threads.
+    fn whole_group(&self) -> bool {
+        false
+    }
+
+    /// [`Behaviour::integrate`] of a whole group whose points are the model
+    /// nodes `nodes` (only called when [`Behaviour::whole_group`]).
+    fn integrate_nodes(
+        &self,
+        dt: f64,
+        _nodes: &[usize],
+        points: Points<'_>,
+    ) -> Result<(), PointFailure> {
+        self.integrate(dt, Tangent::None, points)
+    }
+
+    /// Called after each integration by the solver once the trial's fate
+    /// is known: `true` when its results became the state, `false` when
+    /// they were discarded (see `material::host`).
+    fn step_outcome(&self, _accepted: bool) {}
 
     /// P-wave speed (m/s) for the CFL time step, at a point with these
     /// material properties and density, and where it comes from. `None` when

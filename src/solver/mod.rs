@@ -744,6 +744,8 @@ impl Model {
                     message,
                     rdt,
                 }) => {
+                    // The groups up to the failing one were integrated.
+                    self.trial_outcome(group + 1, false);
                     if retries >= self.options.max_retries {
                         let g = &self.groups[group];
                         return Err(Error::Integration {
@@ -783,7 +785,11 @@ impl Model {
                     dt *= f;
                     retries += 1;
                 }
-                Err(StepFailure::Error(e)) => return Err(e),
+                Err(StepFailure::Error(e)) => {
+                    // Every group was integrated before the step failed.
+                    self.trial_outcome(self.groups.len(), false);
+                    return Err(e);
+                }
             }
         }
         self.commit(dt);
@@ -793,6 +799,14 @@ impl Model {
             time: self.time,
             retries,
         })
+    }
+
+    /// Tells the behaviours of the first `groups` groups the fate of their
+    /// last integration (host behaviours keep their own state by it).
+    pub(crate) fn trial_outcome(&self, groups: usize, accepted: bool) {
+        for g in &self.groups[..groups] {
+            g.step_outcome(accepted);
+        }
     }
 
     fn time_step_error(&self, dt: f64, where_: String) -> Error {
@@ -966,6 +980,7 @@ impl Model {
         for g in &mut self.groups {
             g.commit();
         }
+        self.trial_outcome(self.groups.len(), true);
         self.rigid_bodies.commit();
         self.time += dt;
         self.steps += 1;

@@ -318,13 +318,16 @@ impl Model {
                     dt,
                     message: format!("re-integration after the mesh optimisation: {}", f.message),
                 };
+                self.trial_outcome(gi + 1, false);
                 return Err(restore(self, e));
             }
         }
         let h_before = self.mesh.h_min();
         if let Err(e) = self.mesh_next.rebuild(&x, self.spacing, self.alpha) {
+            self.trial_outcome(self.groups.len(), false);
             return Err(restore(self, e));
         }
+        self.trial_outcome(self.groups.len(), true);
         std::mem::swap(&mut self.mesh, &mut self.mesh_next);
         self.x = x;
         self.optimisations += 1;
