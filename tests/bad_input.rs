@@ -213,3 +213,24 @@ fn a_failed_first_step_or_optimisation_leaves_the_model_unprepared() {
     m.step().unwrap();
     assert!(m.dt() > 0.0);
 }
+
+/// A geostatic stress that is not finite at one node changes no node (a
+/// fuzzing finding: the nodes before it kept their new stress).
+#[test]
+fn a_failing_geostatic_stress_changes_no_node() {
+    let mut m = Model::new(grid(4, 0.5), 0.5, None).unwrap();
+    let (b, p) = elastic();
+    m.add_material("m", b, 1000.0, &(0..16).collect::<Vec<_>>(), &p)
+        .unwrap();
+    m.set_gravity([0.0, -9.81]).unwrap();
+    let before: Vec<Vec<f64>> = (0..16).map(|j| m.stress(j).to_vec()).collect();
+    // Infinite depth below x = 1 only: nodes at x < 1 come first in rows.
+    let e = m
+        .set_geostatic_stress(0.5, |x| if x >= 1.0 { f64::INFINITY } else { 1.5 })
+        .unwrap_err();
+    assert!(e.to_string().contains("non-finite"), "{e}");
+    let after: Vec<Vec<f64>> = (0..16).map(|j| m.stress(j).to_vec()).collect();
+    assert_eq!(before, after, "a failed geostatic stress changed stresses");
+    m.set_geostatic_stress(0.5, |_| 1.5).unwrap();
+    assert!(m.stress(0)[1] < 0.0);
+}

@@ -495,7 +495,8 @@ impl Model {
 
     /// Geostatic initial stress `σ_v = −ρ g D`, `σ_h = σ_zz = K0 σ_v`
     /// (compression negative), with `D = surface(x) − y` the depth below the
-    /// free surface (m) and `g` the magnitude of the gravity set.
+    /// free surface (m) and `g` the magnitude of the gravity set. On failure
+    /// (a node's stress not finite) no node's stress is changed.
     pub fn set_geostatic_stress(&mut self, k0: f64, surface: impl Fn(f64) -> f64) -> Result<()> {
         if !(k0.is_finite() && k0 >= 0.0) {
             return Err(Error::invalid(format!(
@@ -503,6 +504,9 @@ impl Model {
             )));
         }
         let g = (self.gravity[0].powi(2) + self.gravity[1].powi(2)).sqrt();
+        // All nodes or none (a fuzzing finding: a non-finite stress at one
+        // node left the nodes before it changed).
+        let before = (self.groups.clone(), self.prepared);
         for j in 0..self.x.len() {
             let Some((gi, i)) = self.material_of(j) else {
                 continue;
@@ -510,7 +514,10 @@ impl Model {
             let rho = self.groups[gi].density(i);
             let depth = (surface(self.x[j][0]) - self.x[j][1]).max(0.0);
             let sv = -rho * g * depth;
-            self.set_stress(j, k0 * sv, sv, k0 * sv, 0.0)?;
+            if let Err(e) = self.set_stress(j, k0 * sv, sv, k0 * sv, 0.0) {
+                (self.groups, self.prepared) = before;
+                return Err(e);
+            }
         }
         Ok(())
     }
