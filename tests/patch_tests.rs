@@ -591,3 +591,71 @@ fn tiny_coordinates_near_zero_are_meshed() {
     let total: f64 = m.smoothing_areas().iter().sum();
     assert!((total - 1.0).abs() < 1e-12);
 }
+
+/// A rebuild after a small motion that keeps every triangle reuses the
+/// previous topology (patches, boundary, node → triangle lists) and
+/// recomputes only areas and gradients; they equal those of a mesh built
+/// from scratch at the new positions (compared per node and neighbour: the
+/// two meshes may list triangles in another order).
+#[test]
+fn a_rebuild_that_keeps_the_topology_equals_a_fresh_build() {
+    let (x1, _) = square_cloud(32, 0.05);
+    let m1 = Mesh::build(&x1, 0.05, 1.5).unwrap();
+    let mut m0 = Mesh::build(&x1, 0.05, 1.5).unwrap();
+    m0.rebuild_from(&x1, 0.05, 1.5, Some((&m1, 0.02))).unwrap();
+    // A smooth motion of 1e-4 h: no triangle changes.
+    let x2: Vec<[f64; 2]> = x1
+        .iter()
+        .map(|p| [p[0] + 5e-6 * (3.0 * p[1]).sin(), p[1] - 5e-6 * p[0] * p[0]])
+        .collect();
+    let mut m2 = Mesh::default();
+    m2.rebuild_from(&x2, 0.05, 1.5, Some((&m0, 0.02))).unwrap();
+    assert!(
+        m2.topology_reused(),
+        "a 1e-4 h motion changed the kept triangles"
+    );
+    let fresh = Mesh::build(&x2, 0.05, 1.5).unwrap();
+    let sorted = |m: &Mesh| {
+        let mut t: Vec<[u32; 3]> = m
+            .triangles()
+            .iter()
+            .map(|t| {
+                let k = (0..3).min_by_key(|&k| t[k]).unwrap();
+                [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+            })
+            .collect();
+        t.sort();
+        t
+    };
+    assert_eq!(sorted(&m2), sorted(&fresh));
+    assert_eq!(m2.boundary(), fresh.boundary());
+    for j in 0..x2.len() {
+        let (a, b) = (m2.smoothing_areas()[j], fresh.smoothing_areas()[j]);
+        assert!(
+            (a - b).abs() <= 1e-14 * b.abs(),
+            "node {j}: area {a} against {b}"
+        );
+        let (n2, g2) = m2.patch(j);
+        let (nf, gf) = fresh.patch(j);
+        assert_eq!(n2.len(), nf.len(), "patch {j}");
+        for (v, g) in n2.iter().zip(g2) {
+            let i = nf.iter().position(|w| w == v).expect("same patch nodes");
+            for d in 0..2 {
+                let scale = gf.iter().map(|g| g[d].abs()).fold(0.0, f64::max);
+                assert!(
+                    (g[d] - gf[i][d]).abs() <= 1e-12 * scale,
+                    "node {j}, neighbour {v}: {g:?} against {:?}",
+                    gf[i]
+                );
+            }
+        }
+    }
+    // A motion that changes triangles rebuilds the topology.
+    // (An interior node: the first 80 lie on the square's sides.)
+    let mut x3 = x2.clone();
+    x3[200][0] += 0.025;
+    x3[200][1] += 0.02;
+    let mut m3 = Mesh::default();
+    m3.rebuild_from(&x3, 0.05, 1.5, Some((&m2, 0.02))).unwrap();
+    assert!(!m3.topology_reused());
+}

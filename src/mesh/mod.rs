@@ -95,6 +95,11 @@ pub struct Mesh {
     kinetic_valid: bool,
     /// Whether the last rebuild repaired the previous triangulation.
     repaired: bool,
+    /// Whether the last rebuild kept the previous mesh's topology (same
+    /// Delaunay and kept triangles: patches, boundary and node → triangle
+    /// lists copied, only areas and gradients recomputed).
+    #[serde(skip)]
+    topology_reused: bool,
 }
 
 impl Mesh {
@@ -228,10 +233,65 @@ impl Mesh {
                 x.len()
             )));
         }
+        // Most steps move the nodes without changing which triangles are
+        // kept: then everything but the areas and gradients is the previous
+        // mesh's.
+        self.topology_reused = previous.is_some_and(|(p, _)| {
+            p.n_nodes == self.n_nodes
+                && !p.triangles.is_empty()
+                && p.delaunay_keep == self.delaunay_keep
+                && p.delaunay == self.delaunay
+        });
+        if let (true, Some((p, _))) = (self.topology_reused, previous) {
+            self.node_tri_offsets.clone_from(&p.node_tri_offsets);
+            self.node_tri.clone_from(&p.node_tri);
+            self.boundary.clone_from(&p.boundary);
+            self.patch_offsets.clone_from(&p.patch_offsets);
+            self.patch_nodes.clone_from(&p.patch_nodes);
+            self.patch_transpose.clone_from(&p.patch_transpose);
+            self.update_b_tilde(x);
+            return Ok(());
+        }
         self.build_node_triangles();
         self.find_boundary();
         self.build_b_tilde(x);
         Ok(())
+    }
+
+    /// Smoothing areas and the gradients of `B̃_j` on the patches already
+    /// in place (the topology of the previous mesh).
+    fn update_b_tilde(&mut self, x: &[[f64; 2]]) {
+        let n = self.n_nodes;
+        let areas = &self.triangle_area;
+        let off = &self.node_tri_offsets;
+        let nt = &self.node_tri;
+        let area = |j: usize| -> f64 {
+            nt[off[j]..off[j + 1]]
+                .iter()
+                .map(|&k| areas[k as usize] / 3.0)
+                .sum()
+        };
+        self.smoothing_area.resize(n, 0.0);
+        if n >= PAR_MIN {
+            self.smoothing_area
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(j, a)| *a = area(j));
+        } else {
+            for (j, a) in self.smoothing_area.iter_mut().enumerate() {
+                *a = area(j);
+            }
+        }
+        self.patch_grad.resize(self.patch_nodes.len(), [0.0; 2]);
+        let ctx = FillCtx {
+            x,
+            tris: &self.triangles,
+            off,
+            nt,
+            smoothing_area: &self.smoothing_area,
+            patch_offsets: &self.patch_offsets,
+        };
+        fill_grads(&ctx, 0, n, &self.patch_nodes, &mut self.patch_grad);
     }
 
     /// [`Mesh::rebuild`], returning the wall time of the triangulation and of
@@ -513,6 +573,11 @@ impl Mesh {
     pub fn kept_diagonals(&self) -> usize {
         self.flips
     }
+    /// Whether the last rebuild kept the previous mesh's topology (the same
+    /// kept triangles; only areas and gradients recomputed).
+    pub fn topology_reused(&self) -> bool {
+        self.topology_reused
+    }
     /// Whether the last rebuild repaired the previous Delaunay triangulation
     /// by edge flips (nodes moved without inverting a triangle) instead of
     /// triangulating from scratch.
@@ -673,6 +738,48 @@ fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: 
             }
         }
         debug_assert_eq!(used, len);
+    }
+}
+
+/// [`fill_patches`] for patches whose nodes are known (`nodes`, the whole
+/// CSR array): only the gradients of nodes `lo..hi` into `grad` (which
+/// starts at `patch_offsets[lo]`).
+fn fill_grads(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &[u32], grad: &mut [[f64; 2]]) {
+    if hi - lo > 1024 {
+        let mid = lo + (hi - lo) / 2;
+        let (g1, g2) = grad.split_at_mut(c.patch_offsets[mid] - c.patch_offsets[lo]);
+        rayon::join(
+            || fill_grads(c, lo, mid, nodes, g1),
+            || fill_grads(c, mid, hi, nodes, g2),
+        );
+        return;
+    }
+    let base = c.patch_offsets[lo];
+    for j in lo..hi {
+        let (a, b) = (c.patch_offsets[j], c.patch_offsets[j + 1]);
+        if a == b {
+            continue;
+        }
+        let pn = &nodes[a..b];
+        let pg = &mut grad[a - base..b - base];
+        pg.iter_mut().for_each(|g| *g = [0.0; 2]);
+        let inv = 1.0 / c.smoothing_area[j];
+        for &k in &c.nt[c.off[j]..c.off[j + 1]] {
+            let t = &c.tris[k as usize];
+            let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
+            // As in `fill_patches`, in the same order (the same sums).
+            for a in 0..3 {
+                let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
+                let gx = (p1[1] - p2[1]) / 6.0 * inv;
+                let gy = (p2[0] - p1[0]) / 6.0 * inv;
+                let slot = pn
+                    .iter()
+                    .position(|&w| w == t[a])
+                    .expect("the patch holds every vertex of its triangles");
+                pg[slot][0] += gx;
+                pg[slot][1] += gy;
+            }
+        }
     }
 }
 
