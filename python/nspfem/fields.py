@@ -1,0 +1,134 @@
+"""Nodal fields of a model as NumPy arrays (a mixin of :class:`nspfem.Model`).
+
+Every getter allocates a fresh C-contiguous array and lets the C library
+fill it through its pointer: one copy, no Python loop. The arrays belong to
+the caller; changing them does not change the model.
+"""
+
+from __future__ import annotations
+
+from ctypes import byref, c_size_t
+from typing import Any
+
+import numpy as np
+
+from . import _arrays as A
+from ._lib import lib
+from .errors import check
+
+__all__ = ["FieldsMixin"]
+
+
+class FieldsMixin:
+    """Field getters; needs ``self.handle`` and ``self.n_nodes``."""
+
+    @property
+    def handle(self) -> int:  # provided by Model
+        raise NotImplementedError
+    n_nodes: int
+
+    def _fill(self, fn: str, shape: tuple[int, ...], dtype: Any = np.float64, *args: Any) -> np.ndarray:
+        out = np.empty(shape, dtype=dtype)
+        check(getattr(lib, fn)(self.handle, *args, A.ptr(out), out.size), fn)
+        return out
+
+    def positions(self) -> np.ndarray:
+        """Current positions, m: (N, 2) float64 (a fresh copy)."""
+        return self._fill("nspfem_model_get_positions", (self.n_nodes, 2))
+
+    def initial_positions(self) -> np.ndarray:
+        """Initial positions (after :meth:`settle`: the settled ones), m: (N, 2)."""
+        return self._fill("nspfem_model_get_initial_positions", (self.n_nodes, 2))
+
+    def displacements(self) -> np.ndarray:
+        """Displacements from the initial positions, m: (N, 2)."""
+        return self._fill("nspfem_model_get_displacements", (self.n_nodes, 2))
+
+    def velocities(self) -> np.ndarray:
+        """Velocities, m/s: (N, 2)."""
+        return self._fill("nspfem_model_get_velocities", (self.n_nodes, 2))
+
+    def accelerations(self) -> np.ndarray:
+        """Accelerations, m/s²: (N, 2)."""
+        return self._fill("nspfem_model_get_accelerations", (self.n_nodes, 2))
+
+    def stresses(self) -> np.ndarray:
+        """Cauchy stress, Pa, tension positive: (N, 4) columns ``sxx, syy, szz, sxy``
+        (plain shear, not √2·σxy). Nodes without a material read 0."""
+        return self._fill("nspfem_model_get_stresses", (self.n_nodes, 4))
+
+    def strains(self) -> np.ndarray:
+        """Total strain: (N, 4) columns ``exx, eyy, ezz, exy`` (exy = γxy/2)."""
+        return self._fill("nspfem_model_get_strains", (self.n_nodes, 4))
+
+    def internal_state_size(self, name: str) -> int:
+        """Doubles per node of internal state variable ``name`` (1 or 4);
+        :class:`UnknownName` when no material has it."""
+        n = c_size_t()
+        check(
+            lib.nspfem_model_internal_state_size(self.handle, A.as_name(name, "name"), byref(n)),
+            "nspfem_model_internal_state_size",
+        )
+        return n.value
+
+    def internal_state(self, name: str) -> np.ndarray:
+        """Internal state variable ``name`` at every node: (N,) for a scalar,
+        (N, size) otherwise (MFront's order, e.g. ``(xx, yy, zz, √2·xy)``).
+        NaN at nodes whose behaviour has no such variable."""
+        size = self.internal_state_size(name)
+        shape = (self.n_nodes,) if size == 1 else (self.n_nodes, size)
+        return self._fill("nspfem_model_get_internal_state", shape, np.float64, A.as_name(name, "name"))
+
+    def masses(self) -> np.ndarray:
+        """Nodal masses ``ρ Ã_j`` of the initial mesh, kg/m: (N,). Constant."""
+        return self._fill("nspfem_model_get_masses", (self.n_nodes,))
+
+    def nodal_areas(self) -> np.ndarray:
+        """Smoothing-domain areas ``Ã_j`` of the current mesh, m²: (N,)."""
+        return self._fill("nspfem_model_get_nodal_areas", (self.n_nodes,))
+
+    def boundary_flags(self) -> np.ndarray:
+        """True at the nodes on the boundary of the current mesh: (N,) bool."""
+        return self._fill("nspfem_model_get_boundary_flags", (self.n_nodes,), np.uint8).view(np.bool_)
+
+    def prescribed_flags(self) -> np.ndarray:
+        """True at the prescribed degrees of freedom: (N, 2) bool (columns x, y)."""
+        return self._fill("nspfem_model_get_prescribed_flags", (self.n_nodes, 2), np.uint8).view(np.bool_)
+
+    def n_triangles(self) -> int:
+        """Number of triangles of the current mesh (it changes at every step)."""
+        n = c_size_t()
+        check(lib.nspfem_model_n_triangles(self.handle, byref(n)), "nspfem_model_n_triangles")
+        return n.value
+
+    def triangles(self) -> np.ndarray:
+        """Triangles of the current mesh: (M, 3) uint32 node indices."""
+        return self._fill("nspfem_model_get_triangles", (self.n_triangles(), 3), np.uint32)
+
+    def prescribed_reactions(self) -> np.ndarray:
+        """Force holding each prescribed dof at its velocity, N/m: (N, 2), 0 at free dofs.
+
+        Summed over a support's nodes it is the support's reaction. Raises
+        :class:`InvalidInput` before :meth:`prepare` or the first step.
+        """
+        return self._fill("nspfem_model_get_prescribed_reactions", (self.n_nodes, 2))
+
+    # --- energies (computed here: the C API has no energy getter) ---------
+    def kinetic_energy(self) -> float:
+        """Kinetic energy ``½ Σ m_j |v_j|²``, J per metre of thickness.
+
+        Computed in Python from :meth:`masses` and :meth:`velocities` (the C
+        API has no energy getter).
+        """
+        m, v = self.masses(), self.velocities()
+        return float(0.5 * np.dot(m, np.einsum("ij,ij->i", v, v)))
+
+    def elastic_energy(self) -> float:
+        """``½ Σ Ã_j σ_j : ε_j``, J/m: the stored energy of a linear elastic body
+        strained from a stress-free start (what ``tests/bar_vibration.rs``
+        uses). Computed in Python from :meth:`nodal_areas`, :meth:`stresses` and
+        :meth:`strains`; not the work of the stresses of a path-dependent law.
+        """
+        s, e, a = self.stresses(), self.strains(), self.nodal_areas()
+        w = s[:, 0] * e[:, 0] + s[:, 1] * e[:, 1] + s[:, 2] * e[:, 2] + 2.0 * s[:, 3] * e[:, 3]
+        return float(0.5 * np.dot(a, w))

@@ -1,0 +1,252 @@
+"""The rest of the Model API: fields, checkpoints, run control, rigid bodies,
+initial state, mesh optimisation, the GIL."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import nspfem
+from _common import bar_model, bar_nodes, fields
+
+
+@pytest.fixture
+def elastic():
+    return nspfem.Behaviour.builtin("elastic")
+
+
+def block(nx=21, ny=11, h=0.1):
+    x, y = np.meshgrid(np.arange(nx) * h, np.arange(ny) * h)
+    return np.column_stack([x.ravel(), y.ravel()]), h
+
+
+def test_fields_shapes_and_types(elastic):
+    m, _ = bar_model(elastic)
+    m.step()
+    n = m.n_nodes
+    for name in ("positions", "initial_positions", "displacements", "velocities", "accelerations",
+                 "prescribed_reactions"):
+        a = getattr(m, name)()
+        assert a.shape == (n, 2) and a.dtype == np.float64 and a.flags.c_contiguous
+    assert m.stresses().shape == m.strains().shape == (n, 4)
+    assert m.masses().shape == m.nodal_areas().shape == (n,)
+    assert m.boundary_flags().dtype == bool and m.boundary_flags().sum() == 2 * 51 + 2 * 4
+    pf = m.prescribed_flags()
+    assert pf.shape == (n, 2) and pf[:, 1].sum() == 2 * 51 + 4 and pf[:, 0].sum() == 6
+    tri = m.triangles()
+    assert tri.shape == (m.n_triangles(), 3) and tri.dtype == np.uint32 and tri.max() < n
+    assert m.masses().sum() == pytest.approx(10.0, rel=1e-12)  # rho * L * H
+    assert np.allclose(m.positions(), m.initial_positions() + m.displacements(), atol=1e-15)
+    p = m.positions()
+    p[:] = 0  # a copy: the model does not change
+    assert m.positions().max() == 10.0 or m.positions().max() > 9.9
+
+
+def test_checkpoint_round_trip_is_bit_identical(elastic, tmp_path):
+    m, _ = bar_model(elastic)
+    m.advance_to(0.3)
+    path = tmp_path / "bar.nspfem"
+    m.save(path)
+    r = nspfem.Model.load(path)
+    assert r.n_nodes == m.n_nodes and r.time == m.time and r.steps == m.steps
+    assert fields(r) == fields(m)
+    m.advance_to(0.6)
+    r.advance_to(0.6)
+    assert fields(r) == fields(m)
+
+
+def test_step_callback_cancels_and_passes_exceptions(elastic):
+    m, _ = bar_model(elastic)
+    calls = []
+
+    def stop_after_three(t, dt, steps):
+        calls.append((t, dt, steps))
+        return steps < 3  # False at the third step: stop
+
+    m.set_step_callback(stop_after_three)
+    with pytest.raises(nspfem.CancelledError):
+        m.advance_to(1.0)
+    assert m.steps == 3 and [c[2] for c in calls] == [1, 2, 3]
+    assert calls[-1][0] == pytest.approx(m.time)
+
+    def raises(t, dt, steps):
+        raise KeyError("from the callback")
+
+    m.set_step_callback(raises)
+    with pytest.raises(nspfem.CancelledError) as info:
+        m.advance_to(1.0)
+    assert isinstance(info.value.__cause__, KeyError)
+    assert m.steps == 4
+    m.set_step_callback(None)
+    m.advance_to(0.2)
+    assert m.time == pytest.approx(0.2)
+
+
+def test_the_model_cannot_be_used_while_it_steps(elastic):
+    m, _ = bar_model(elastic)
+
+    def peek(t, dt, steps):
+        m.positions()
+
+    m.set_step_callback(peek)
+    with pytest.raises(nspfem.CancelledError) as info:
+        m.advance_to(0.1)
+    assert "is stepping" in str(info.value.__cause__)
+    assert m.steps == 1
+
+    def interrupt(t, dt, steps):
+        if steps == 2:
+            raise KeyboardInterrupt
+
+    m.set_step_callback(interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        m.advance_to(0.5)
+    assert m.steps == 3  # as after the last step
+
+
+def test_step_limit(elastic):
+    m, _ = bar_model(elastic)
+    m.set_step_limits(1e-6, 5)
+    with pytest.raises(nspfem.StepLimitError):
+        m.advance_to(1.0)
+    assert m.steps == 5
+
+
+def test_time_step_control(elastic):
+    m, _ = bar_model(elastic)
+    m.prepare()
+    dt = m.dt
+    m.set_time_step_control(cfl=0.45, dt_max=0.0)
+    m.step()
+    assert m.dt == pytest.approx(dt / 2, rel=0.05)
+    m.set_time_step_control(cfl=0.9, dt_max=1e-3)
+    info = m.step()
+    assert m.dt <= 1e-3 and info.dt <= dt
+
+
+def test_per_node_properties_equal_uniform(elastic):
+    xy = bar_nodes()
+    a, _ = bar_model(elastic)
+    b = nspfem.Model(xy, 0.2)
+    b.add_material_per_node("bar", elastic, 1.0, np.arange(306),
+                            {"YoungModulus": np.full(306, 100.0), "PoissonRatio": 0.0})
+    b.prescribe_velocity(np.flatnonzero((xy[:, 1] == 0) | (xy[:, 1] == 1)), 1)
+    left = np.flatnonzero(xy[:, 0] == 0)
+    b.prescribe_velocity(left, 0)
+    b.prescribe_velocity(left, 1)
+    b.set_velocities(np.column_stack([0.1 * np.sin(np.pi * xy[:, 0] / 20), np.zeros(306)]))
+    a.advance_to(0.5)
+    b.advance_to(0.5)
+    assert fields(a) == fields(b)
+
+
+def test_geostatic_stress_and_reactions():
+    xy, h = block()
+    m = nspfem.Model(xy, h)
+    g = m.add_material("soil", nspfem.Behaviour.builtin("mises_voce"), 2000.0, np.arange(m.n_nodes),
+                       {"YoungModulus": 1e7, "PoissonRatio": 0.3, "InitYieldStress": 1e5,
+                        "ResidualYieldStress": 1e5, "SoftenExponent": 0.0})
+    assert m.material_names() == ["soil"] and m.material_index("soil") == g
+    m.set_gravity(0.0, -10.0)
+    m.set_geostatic_stress(0.5, [0.0], [1.0])
+    s = m.stresses()
+    depth = 1.0 - xy[:, 1]
+    assert np.allclose(s[:, 1], -2000 * 10 * depth, rtol=1e-12, atol=1e-9)
+    assert np.allclose(s[:, 0], 0.5 * s[:, 1], rtol=1e-12, atol=1e-9)
+    assert m.internal_state("ElasticStrain").shape == (m.n_nodes, 4)
+    assert m.internal_state("EquivalentPlasticStrain").shape == (m.n_nodes,)
+    base = np.flatnonzero(xy[:, 1] == 0)
+    m.prescribe_velocity(base, "x")
+    m.prescribe_velocity(base, "y")
+    with pytest.raises(nspfem.InvalidInput):
+        m.prescribed_reactions()  # before the first step
+    m.step()
+    r = m.prescribed_reactions()
+    assert r[base, 1].sum() == pytest.approx(m.masses().sum() * 10.0, rel=2e-2)
+    m.set_internal_state("soil", "EquivalentPlasticStrain", 0.0)
+    m.set_external_state(g, "Temperature", 300.0)
+    m.release_velocity(base, "x")
+    assert not m.prescribed_flags()[base, 0].any()
+
+
+def test_set_stresses_and_external_force(elastic):
+    xy, h = block(6, 6)
+    m = nspfem.Model(xy, h)
+    m.add_material("b", elastic, 1000.0, np.arange(m.n_nodes), {"YoungModulus": 1e6, "PoissonRatio": 0.2})
+    m.set_stresses(np.arange(m.n_nodes), [-1.0, -2.0, -3.0, 0.5])
+    assert np.all(m.stresses() == [-1.0, -2.0, -3.0, 0.5])
+    m.set_external_force(0, 1.0, -1.0)
+    m.set_wave_speed("b", 50.0)
+    m.prepare()
+    assert m.dt > 0
+
+
+def test_rigid_body_contact():
+    xy, h = block(11, 6)  # a block resting on a floor at y = 0
+    m = nspfem.Model(xy, h)
+    m.add_material("b", nspfem.Behaviour.builtin("elastic"), 1000.0, np.arange(m.n_nodes),
+                   {"YoungModulus": 1e6, "PoissonRatio": 0.3})
+    m.set_gravity(0.0, -10.0)
+    k = m.add_rigid_body("floor", [[-1.0, 0.0], [2.0, 0.0]], friction=0.3)
+    k2 = m.add_rigid_body_table("pusher", [[3.0, 0.0], [3.0, 1.0], [3.5, 1.0], [3.5, 0.0]],
+                                [0.0, 1.0], [[0.0, 0.0], [-0.1, 0.0]], closed=True)
+    assert (k, k2) == (0, 1) and m.n_rigid_bodies == 2
+    assert m.rigid_body_points(0).shape == (2, 2)
+    m.settle(0.3, damping=0.05)
+    m.advance_to(0.05)
+    r = m.rigid_body_reaction(0)
+    assert r.contacts > 0 and r.normal > 0
+    assert r.fy == pytest.approx(m.masses().sum() * 10.0, rel=0.1)
+    assert abs(r.tangential) <= 0.3 * r.normal + 1e-9
+    assert m.positions()[:, 1].min() >= -0.01 * h  # the tolerance of tests/contact_geometry.rs
+    assert m.rigid_body_points(1)[0, 0] < 3.0
+
+
+def test_settle_and_optimise(elastic):
+    xy, h = block(11, 6)
+    m = nspfem.Model(xy, h)
+    m.add_material("b", elastic, 1000.0, np.arange(m.n_nodes), {"YoungModulus": 1e6, "PoissonRatio": 0.3})
+    base = np.flatnonzero(xy[:, 1] == 0)
+    m.prescribe_velocity(base, 1)
+    m.prescribe_velocity(base, 0)
+    m.set_gravity(0.0, -10.0)
+    steps = m.settle(0.2, damping=0.05)
+    assert steps > 0 and m.time == 0.0 and m.steps == 0
+    assert np.all(m.displacements() == 0) and m.stresses()[:, 1].min() < 0
+    m.set_optimisation(trigger_ratio=0.0)
+    rep = m.optimise_mesh()
+    assert isinstance(rep, nspfem.OptimisationReport) and rep.h_min_after > 0
+    assert m.optimisations == 1
+
+
+def test_steps_run_without_the_gil(elastic):
+    xy, h = block(120, 60, 0.05)  # 7,200 nodes
+    m = nspfem.Model(xy, h)
+    m.add_material("b", elastic, 1000.0, np.arange(m.n_nodes), {"YoungModulus": 1e6, "PoissonRatio": 0.3})
+    m.set_gravity(0.0, -10.0)
+    m.prepare()
+    count = 0
+    done = threading.Event()
+
+    def work():
+        m.advance_to(40 * m.dt)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t0 = time.perf_counter()
+    t.start()
+    while not done.is_set():
+        count += 1
+    t.join()
+    elapsed = time.perf_counter() - t0
+    # With the GIL held during the call this thread would count only in the
+    # interpreter's switch intervals (5 ms) before and after it.
+    assert count > 1000, (count, elapsed)
+
+
+def test_help_is_useful():
+    doc = nspfem.Model.__doc__
+    for word in ("add_material", "advance_to", "GIL", "positions", "InvalidInput"):
+        assert word in doc
+    assert "views on the solver's buffers" in nspfem.PythonBehaviour.integrate.__doc__
