@@ -22,7 +22,7 @@ pub fn bench(sizes: &[usize], steps: usize, json: Option<&Path>) -> nspfem::Resu
     let threads = rayon::current_num_threads();
     println!("nspfem bench: elastic block, one step split by phase, median of {steps} steps, {threads} rayon threads");
     println!(
-        "{:>9} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
+        "{:>9} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
         "nodes",
         "triang. ms",
         "alpha+B~ ms",
@@ -30,7 +30,9 @@ pub fn bench(sizes: &[usize], steps: usize, json: Option<&Path>) -> nspfem::Resu
         "behaviour ms",
         "f_int ms",
         "update ms",
-        "step ms"
+        "step ms",
+        "peak RSS MB",
+        "B per node"
     );
     let mut rows = Vec::new();
     for &n in sizes {
@@ -88,12 +90,29 @@ pub fn bench(sizes: &[usize], steps: usize, json: Option<&Path>) -> nspfem::Resu
             per[6].push(total * 1e3);
         }
         let med: Vec<f64> = per.iter_mut().map(|v| median(v)).collect();
+        // The process's peak so far: the sizes run in the order given, so
+        // for increasing sizes it is this size's (with the process's own
+        // few MB, which dominate at small sizes).
+        let peak = nspfem::io::resources::peak_resident_bytes();
+        let per_node = peak.map(|p| p as f64 / nn as f64);
+        let show =
+            |v: Option<f64>, scale: f64| v.map_or("-".to_string(), |v| format!("{:.1}", v * scale));
         println!(
-            "{:>9} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2}",
-            nn, med[0], med[1], med[2], med[3], med[4], med[5], med[6]
+            "{:>9} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13.2} {:>13} {:>13}",
+            nn,
+            med[0],
+            med[1],
+            med[2],
+            med[3],
+            med[4],
+            med[5],
+            med[6],
+            show(peak.map(|p| p as f64), 1e-6),
+            show(per_node, 1.0)
         );
         rows.push(serde_json::json!({
             "nodes": nn, "threads": threads, "steps": steps,
+            "peak_resident_bytes": peak, "peak_resident_bytes_per_node": per_node,
             "median_ms": {"triangulation": med[0], "alpha_filter_b_tilde": med[1], "strain": med[2],
                 "integration": med[3], "internal_force": med[4], "update": med[5], "step": med[6]}
         }));
