@@ -85,3 +85,41 @@ fn variable_name_f_no_longer_aborts() {
     assert!(!all.contains("already allocated"), "{all}");
     println!("{all}");
 }
+
+/// Linear elasticity written in Fortran as a host behaviour
+/// (`examples/fortran/host_elastic.f90`, through the module's
+/// `nspfem_host_points`/`nspfem_host_callbacks` types and
+/// `nspfem_behaviour_new_host`) reproduces the built-in bar.
+#[test]
+fn a_fortran_host_behaviour_reproduces_the_built_in_bar() {
+    if !gfortran_or_skip() {
+        return;
+    }
+    let exe = build(
+        "fortran_host_elastic",
+        &root().join("examples/fortran/host_elastic.f90"),
+    );
+    let o = run(Command::new(&exe).arg("4.0"));
+    let f = ffi_common::parse_history(&o.stdout);
+    let r = ffi_common::rust_elastic_history(4.0);
+    let d = ffi_common::max_diff(&f, &r);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let counts: Vec<i64> = text
+        .lines()
+        .find(|l| l.starts_with("# calls"))
+        .expect("the counts line")
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    println!(
+        "Fortran host vs built-in: {} steps, max |diff| = {d:e}, counts {counts:?}",
+        f.len() - 1
+    );
+    assert!(d <= 1e-12, "the Fortran host's bar differs by {d}");
+    let steps = (f.len() - 1) as i64;
+    assert_eq!(
+        counts,
+        vec![steps, steps, 0, 1],
+        "calls, accepted, discarded, destroyed"
+    );
+}
