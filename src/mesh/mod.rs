@@ -81,7 +81,8 @@ pub struct Mesh {
     patch_grad: Vec<[f64; 2]>,
     /// For entry `p` (node `j`, neighbour `i`), the index of the entry of node
     /// `i` whose neighbour is `j`; lets the internal force be gathered per node.
-    patch_transpose: Vec<usize>,
+    /// (`u32`: the entries are at most 2^32, see `build_b_tilde`.)
+    patch_transpose: Vec<u32>,
     /// Smallest altitude of the kept triangles, m.
     h_min: f64,
     /// The kept triangle with the smallest altitude.
@@ -480,16 +481,19 @@ impl Mesh {
         // Transposed positions, for the gather form of the internal force.
         let po = &self.patch_offsets;
         let pn = &self.patch_nodes;
-        let find = |p: usize, j: usize| -> usize {
+        let find = |p: usize, j: usize| -> u32 {
             let i = pn[p] as usize;
             let start = po[i];
-            start
+            let at = start
                 + pn[start..po[i + 1]]
                     .iter()
                     .position(|&w| w as usize == j)
-                    .expect("patch relation is symmetric")
+                    .expect("patch relation is symmetric");
+            // At most 2^32 - 1 nodes with a few dozen neighbours each fit in
+            // memory long before their patch entries exceed u32.
+            u32::try_from(at).expect("fewer than 2^32 patch entries")
         };
-        let fill_t = |j: usize, out: &mut [usize]| {
+        let fill_t = |j: usize, out: &mut [u32]| {
             for (q, o) in out.iter_mut().enumerate() {
                 *o = find(po[j] + q, j);
             }
@@ -524,7 +528,7 @@ impl Mesh {
             || self.patch_grad.len() != np
             || self.patch_transpose.len() != np
             || self.patch_nodes.iter().any(|&v| v as usize >= n)
-            || self.patch_transpose.iter().any(|&p| p >= np)
+            || self.patch_transpose.iter().any(|&p| p as usize >= np)
         {
             return bad("patch arrays out of range");
         }
@@ -654,7 +658,7 @@ impl Mesh {
             let mut f = [0.0; 2];
             for p in r {
                 let j = self.patch_nodes[p] as usize;
-                let g = self.patch_grad[self.patch_transpose[p]];
+                let g = self.patch_grad[self.patch_transpose[p] as usize];
                 let s = stress[j];
                 let a = self.smoothing_area[j];
                 f[0] += a * (g[0] * s[0] + g[1] * s[2]);
