@@ -425,7 +425,27 @@ impl Mesh {
                 return (0.0, 0);
             }
             let area: f64 = around.iter().map(|&k| areas[k as usize] / 3.0).sum();
-            // Patch = j plus the distinct other vertices of its triangles.
+            // Patch = j plus the distinct other vertices of its triangles,
+            // collected in a small buffer (a node has a dozen at most but in
+            // degenerate clouds; more take the quadratic count below).
+            let mut buf = [0u32; 32];
+            let mut used = 0;
+            let fits = around.iter().all(|&k| {
+                tris[k as usize].iter().all(|&v| {
+                    if v as usize == j || buf[..used].contains(&v) {
+                        true
+                    } else if used < buf.len() {
+                        buf[used] = v;
+                        used += 1;
+                        true
+                    } else {
+                        false
+                    }
+                })
+            });
+            if fits {
+                return (area, used + 1);
+            }
             let mut count = 1;
             for (a, &k) in around.iter().enumerate() {
                 for &v in &tris[k as usize] {
