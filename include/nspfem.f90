@@ -426,6 +426,21 @@ module nspfem
       integer(c_size_t), value :: len
       integer(c_int) :: nspfem_model_get_prescribed_reactions
     end function
+    function nspfem_model_get_energies(model, kinetic, internal_work) &
+        bind(c, name="nspfem_model_get_energies")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), intent(out) :: kinetic, internal_work   ! J/m
+      integer(c_int) :: nspfem_model_get_energies
+    end function
+    function nspfem_model_get_node_materials(model, out, len) &
+        bind(c, name="nspfem_model_get_node_materials")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), dimension(*), intent(out) :: out      ! 0-based; huge() for none
+      integer(c_size_t), value :: len
+      integer(c_int) :: nspfem_model_get_node_materials
+    end function
     function nspfem_model_set_wave_speed(model, group, wave_speed) &
         bind(c, name="nspfem_model_set_wave_speed")
       import :: c_int, c_ptr, c_size_t, c_double

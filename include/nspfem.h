@@ -1179,6 +1179,27 @@ enum nspfem_status nspfem_model_get_prescribed_reactions(const struct nspfem_mod
                                                          double *out,
                                                          size_t len);
 
+/**
+ * Writes the kinetic energy `½ Σ m_j |v_j|²` and the work done by the
+ * stresses since the start (`Σ_steps Σ_j Ã_j ½(σ0 + σ1) : Δε`: stored
+ * elastic energy plus dissipation), both J per metre of thickness, into
+ * `*kinetic` and `*internal_work`.
+ */
+enum nspfem_status nspfem_model_get_energies(const struct nspfem_model *model,
+                                             double *kinetic,
+                                             double *internal_work);
+
+/**
+ * Writes the material (its index, as `nspfem_model_add_material` returned
+ * it) of every node into `out` (`len` = nodes); `SIZE_MAX` for a node
+ * without one. (Per-node arrays of a material, as for
+ * `nspfem_model_set_external_state`, follow the order in which its nodes
+ * were given to `nspfem_model_add_material`.)
+ */
+enum nspfem_status nspfem_model_get_node_materials(const struct nspfem_model *model,
+                                                   size_t *out,
+                                                   size_t len);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

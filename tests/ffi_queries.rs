@@ -138,3 +138,80 @@ fn materials_parameters_and_support_reactions() {
     assert_eq!(w, 7.0);
     nspfem_behaviour_free(b);
 }
+
+/// `nspfem_model_get_energies` gives the model's kinetic energy and
+/// internal work (½ Σ m v² recomputed here from the C getters), and
+/// `nspfem_model_get_node_materials` each node's material; both check
+/// their arguments.
+#[test]
+fn energies_and_node_materials() {
+    let (nx, ny, h) = (6usize, 6usize, 0.1);
+    let xy: Vec<f64> = (0..nx * ny)
+        .flat_map(|k| [(k % nx) as f64 * h, (k / nx) as f64 * h])
+        .collect();
+    let n = nx * ny;
+    // Nodes 0..n-1 except the last in two materials, given out of order.
+    let right: Vec<usize> = (0..n - 1).rev().filter(|j| j % nx >= 3).collect();
+    let left: Vec<usize> = (0..n - 1).filter(|j| j % nx < 3).collect();
+    let (m, st) =
+        ffi_common::c_elastic_model(&xy, h, 5e6, 2000.0, &[("right", &right), ("left", &left)]);
+    assert_eq!(st, nspfem_status::Ok);
+    let mut g = vec![7usize; n];
+    assert_eq!(
+        nspfem_model_get_node_materials(m, g.as_mut_ptr(), n),
+        nspfem_status::Ok
+    );
+    for j in 0..n {
+        let want = if j == n - 1 {
+            usize::MAX
+        } else if j % nx >= 3 {
+            0
+        } else {
+            1
+        };
+        assert_eq!(g[j], want, "node {j}");
+    }
+    let mut short = vec![7usize; n - 1];
+    assert_eq!(
+        nspfem_model_get_node_materials(m, short.as_mut_ptr(), n - 1),
+        nspfem_status::InvalidLength
+    );
+    assert!(
+        short.iter().all(|&v| v == 7),
+        "a failing call wrote its out-array"
+    );
+    // Kinetic energy from velocities set here and the masses read back.
+    let v = |j: usize| [0.1 * j as f64, -0.05 * (j % 5) as f64];
+    for j in 0..n {
+        let [vx, vy] = v(j);
+        assert_eq!(nspfem_model_set_velocity(m, j, vx, vy), nspfem_status::Ok);
+    }
+    let mut mass = vec![0.0; n];
+    assert_eq!(
+        nspfem_model_get_masses(m, mass.as_mut_ptr(), n),
+        nspfem_status::Ok
+    );
+    let want: f64 = (0..n)
+        .map(|j| {
+            let [vx, vy] = v(j);
+            0.5 * mass[j] * (vx * vx + vy * vy)
+        })
+        .sum();
+    let (mut ke, mut w) = (f64::NAN, f64::NAN);
+    assert_eq!(
+        nspfem_model_get_energies(m, &mut ke, &mut w),
+        nspfem_status::Ok
+    );
+    assert!(
+        (ke - want).abs() <= 1e-12 * want,
+        "kinetic energy {ke} against {want}"
+    );
+    assert_eq!(w, 0.0, "no work before the first step");
+    let mut untouched = f64::NAN;
+    assert_eq!(
+        nspfem_model_get_energies(m, &mut untouched, null_mut()),
+        nspfem_status::NullArgument
+    );
+    assert!(untouched.is_nan(), "a failing call wrote an out-argument");
+    nspfem_model_free(m);
+}

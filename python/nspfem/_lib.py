@@ -203,6 +203,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "nspfem_model_internal_state_size": (status_t, [PM, S, PSZ]),
     "nspfem_model_get_internal_state": (status_t, [PM, S, P, SZ]),
     "nspfem_model_get_masses": (status_t, [PM, P, SZ]),
+    "nspfem_model_get_energies": (status_t, [PM, PD, PD]),
+    "nspfem_model_get_node_materials": (status_t, [PM, P, SZ]),
     "nspfem_model_get_nodal_areas": (status_t, [PM, P, SZ]),
     "nspfem_model_get_boundary_flags": (status_t, [PM, P, SZ]),
     "nspfem_model_get_prescribed_flags": (status_t, [PM, P, SZ]),

@@ -7,7 +7,7 @@ the caller; changing them does not change the model.
 
 from __future__ import annotations
 
-from ctypes import byref, c_size_t
+from ctypes import byref, c_double, c_size_t
 from typing import Any
 
 import numpy as np
@@ -114,14 +114,31 @@ class FieldsMixin:
         return self._fill("nspfem_model_get_prescribed_reactions", (self.n_nodes, 2))
 
     # --- energies (computed here: the C API has no energy getter) ---------
-    def kinetic_energy(self) -> float:
-        """Kinetic energy ``½ Σ m_j |v_j|²``, J per metre of thickness.
+    def energies(self) -> tuple[float, float]:
+        """``(kinetic, internal_work)``, J per metre of thickness: the kinetic
+        energy ``½ Σ m_j |v_j|²`` and the work done by the stresses since the
+        start (stored elastic energy plus dissipation), from the library."""
+        kinetic, work = c_double(), c_double()
+        check(lib.nspfem_model_get_energies(self.handle, byref(kinetic), byref(work)),
+              "nspfem_model_get_energies")
+        return float(kinetic.value), float(work.value)
 
-        Computed in Python from :meth:`masses` and :meth:`velocities` (the C
-        API has no energy getter).
-        """
-        m, v = self.masses(), self.velocities()
-        return float(0.5 * np.dot(m, np.einsum("ij,ij->i", v, v)))
+    def kinetic_energy(self) -> float:
+        """Kinetic energy ``½ Σ m_j |v_j|²``, J per metre of thickness (see
+        :meth:`energies`)."""
+        return self.energies()[0]
+
+    def internal_work(self) -> float:
+        """Work done by the stresses since the start, J/m (see :meth:`energies`)."""
+        return self.energies()[1]
+
+    def node_materials(self) -> np.ndarray:
+        """The material index of every node, (N,) int64; -1 for a node
+        without one."""
+        g = self._fill("nspfem_model_get_node_materials", (self.n_nodes,), np.uintp)
+        out = g.astype(np.int64)
+        out[g == np.iinfo(np.uintp).max] = -1
+        return out
 
     def elastic_energy(self) -> float:
         """``½ Σ Ã_j σ_j : ε_j``, J/m: the stored energy of a linear elastic body

@@ -70,7 +70,8 @@ class Model(FieldsMixin, RigidBodiesMixin):
     :meth:`strains`, :meth:`internal_state`, :meth:`masses`,
     :meth:`nodal_areas`, :meth:`boundary_flags`, :meth:`prescribed_flags`,
     :meth:`triangles`, :meth:`prescribed_reactions`; energies
-    :meth:`kinetic_energy`, :meth:`elastic_energy` (computed in Python).
+    :meth:`energies`, :meth:`kinetic_energy`, :meth:`internal_work` (from the
+    library), :meth:`elastic_energy` (computed in Python), :meth:`node_materials`.
 
     Checkpoints: :meth:`save`, :meth:`Model.load`.
 

@@ -250,3 +250,23 @@ def test_help_is_useful():
     for word in ("add_material", "advance_to", "GIL", "positions", "InvalidInput"):
         assert word in doc
     assert "views on the solver's buffers" in nspfem.PythonBehaviour.integrate.__doc__
+
+
+def test_energies_and_node_materials(elastic):
+    xy, h = block()
+    m = nspfem.Model(xy, h)
+    n = len(xy)
+    left = np.flatnonzero(xy[:, 0] < 1.0)
+    right = np.flatnonzero((xy[:, 0] >= 1.0) & (np.arange(n) != n - 1))[::-1]
+    props = {"YoungModulus": 1e6, "PoissonRatio": 0.3}
+    m.add_material("left", elastic, 1000.0, left, props)
+    m.add_material("right", elastic, 1000.0, right, props)
+    g = m.node_materials()
+    assert g.dtype == np.int64 and g[n - 1] == -1
+    assert (g[left] == 0).all() and (g[right] == 1).all()
+    v = np.column_stack([0.1 * xy[:, 0], -0.2 * xy[:, 1]])
+    m.set_velocities(v)
+    want = 0.5 * np.sum(m.masses() * (v ** 2).sum(axis=1))
+    ke, work = m.energies()
+    assert ke == pytest.approx(want, rel=1e-12) and work == 0.0
+    assert m.kinetic_energy() == ke and m.internal_work() == 0.0

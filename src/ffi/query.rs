@@ -63,3 +63,46 @@ pub extern "C" fn nspfem_model_get_prescribed_reactions(
         Ok(())
     }}
 }
+
+/// Writes the kinetic energy `½ Σ m_j |v_j|²` and the work done by the
+/// stresses since the start (`Σ_steps Σ_j Ã_j ½(σ0 + σ1) : Δε`: stored
+/// elastic energy plus dissipation), both J per metre of thickness, into
+/// `*kinetic` and `*internal_work`.
+#[no_mangle]
+pub extern "C" fn nspfem_model_get_energies(
+    model: *const nspfem_model,
+    kinetic: *mut f64,
+    internal_work: *mut f64,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_ref!(model, "model");
+        let kinetic = check_out!(kinetic, "kinetic");
+        let internal_work = check_out!(internal_work, "internal_work");
+        write_out!(kinetic, m.model().kinetic_energy());
+        write_out!(internal_work, m.model().internal_work());
+        Ok(())
+    }}
+}
+
+/// Writes the material (its index, as `nspfem_model_add_material` returned
+/// it) of every node into `out` (`len` = nodes); `SIZE_MAX` for a node
+/// without one. (Per-node arrays of a material, as for
+/// `nspfem_model_set_external_state`, follow the order in which its nodes
+/// were given to `nspfem_model_add_material`.)
+#[no_mangle]
+pub extern "C" fn nspfem_model_get_node_materials(
+    model: *const nspfem_model,
+    out: *mut usize,
+    len: usize,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_ref!(model, "model");
+        let model = m.model();
+        super::check_len("out", len, model.n_nodes())?;
+        let out = try_slice_mut!(out, len, "out");
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = model.material_of(j).map_or(usize::MAX, |(g, _)| g);
+        }
+        Ok(())
+    }}
+}
