@@ -161,7 +161,7 @@ fn energies_and_node_materials() {
         nspfem_model_get_node_materials(m, g.as_mut_ptr(), n),
         nspfem_status::Ok
     );
-    for j in 0..n {
+    for (j, &gj) in g.iter().enumerate() {
         let want = if j == n - 1 {
             usize::MAX
         } else if j % nx >= 3 {
@@ -169,7 +169,7 @@ fn energies_and_node_materials() {
         } else {
             1
         };
-        assert_eq!(g[j], want, "node {j}");
+        assert_eq!(gj, want, "node {j}");
     }
     let mut short = vec![7usize; n - 1];
     assert_eq!(
