@@ -1111,7 +1111,7 @@ impl Host<'_, '_> {
                 m.mesh().smoothing_areas().to_vec()
             }),
         ];
-        let k = self.pick(f64_getters.len() + 8)?;
+        let k = self.pick(f64_getters.len() + 10)?;
         if let Some(&(what, f, per, expected)) = f64_getters.get(k) {
             let len = self.length(per * n)?;
             let mut o = Out::<f64>::new(len, self.flag()? && len > 0);
@@ -1221,6 +1221,39 @@ impl Host<'_, '_> {
                     )
                 });
                 g.check("material_index", s == nspfem_status::Ok);
+            }
+            7 => {
+                let mut ke = Out::<f64>::new(1, self.flag()?);
+                let mut w = Out::<f64>::new(1, self.flag()?);
+                let s = self.call("get_energies", Kind::Plain, |m| {
+                    nspfem_model_get_energies(m, ke.ptr(), w.ptr())
+                });
+                ke.check("get_energies", s == nspfem_status::Ok);
+                w.check("get_energies", s == nspfem_status::Ok);
+                if s == nspfem_status::Ok {
+                    let m = self.model_ref().expect("a model answered");
+                    assert_eq!(ke.values()[0].to_bits(), m.kinetic_energy().to_bits());
+                    assert_eq!(w.values()[0].to_bits(), m.internal_work().to_bits());
+                }
+            }
+            8 => {
+                let len = self.length(n)?;
+                let mut o = Out::<usize>::new(len, self.flag()? && len > 0);
+                let s = self.call("get_node_materials", Kind::Plain, |m| {
+                    nspfem_model_get_node_materials(m, o.ptr(), len)
+                });
+                o.check("get_node_materials", s == nspfem_status::Ok);
+                if s == nspfem_status::Ok {
+                    let groups = self
+                        .model_ref()
+                        .expect("a model answered")
+                        .materials()
+                        .len();
+                    assert!(
+                        o.values().iter().all(|&g| g < groups || g == usize::MAX),
+                        "get_node_materials: a material index out of range"
+                    );
+                }
             }
             _ => self.checkpoint()?,
         }
