@@ -266,12 +266,7 @@ impl Mesh {
         let areas = &self.triangle_area;
         let off = &self.node_tri_offsets;
         let nt = &self.node_tri;
-        let area = |j: usize| -> f64 {
-            nt[off[j]..off[j + 1]]
-                .iter()
-                .map(|&k| areas[k as usize] / 3.0)
-                .sum()
-        };
+        let area = |j: usize| smoothing_area_of(&nt[off[j]..off[j + 1]], areas);
         self.smoothing_area.resize(n, 0.0);
         if n >= PAR_MIN {
             self.smoothing_area
@@ -424,7 +419,7 @@ impl Mesh {
             if around.is_empty() {
                 return (0.0, 0);
             }
-            let area: f64 = around.iter().map(|&k| areas[k as usize] / 3.0).sum();
+            let area = smoothing_area_of(around, areas);
             // Patch = j plus the distinct other vertices of its triangles,
             // collected in a small buffer (a node has a dozen at most but in
             // degenerate clouds; more take the quadratic count below).
@@ -733,35 +728,52 @@ fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: 
             continue;
         }
         let pn = &mut nodes[r.clone()];
-        let pg = &mut grad[r];
         let len = pn.len();
         pn[0] = j as u32;
         let mut used = 1;
-        pg.iter_mut().for_each(|g| *g = [0.0; 2]);
-        let inv = 1.0 / c.smoothing_area[j];
-        for &k in &c.nt[c.off[j]..c.off[j + 1]] {
-            let t = &c.tris[k as usize];
-            let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
-            // (A_k/3) B_k entries: b_i = (y_{i+1} - y_{i+2})/6, c_i = (x_{i+2} - x_{i+1})/6.
-            for a in 0..3 {
-                let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
-                let gx = (p1[1] - p2[1]) / 6.0 * inv;
-                let gy = (p2[0] - p1[0]) / 6.0 * inv;
-                let v = t[a];
-                let slot = match pn[..used].iter().position(|&w| w == v) {
-                    Some(s) => s,
-                    None => {
-                        debug_assert!(used < len);
-                        pn[used] = v;
-                        used += 1;
-                        used - 1
-                    }
-                };
-                pg[slot][0] += gx;
-                pg[slot][1] += gy;
+        // Each vertex's slot: where it already is, or the next free one.
+        add_gradients(c, j, &mut grad[r], |v| {
+            match pn[..used].iter().position(|&w| w == v) {
+                Some(s) => s,
+                None => {
+                    debug_assert!(used < len);
+                    pn[used] = v;
+                    used += 1;
+                    used - 1
+                }
             }
-        }
+        });
         debug_assert_eq!(used, len);
+    }
+}
+
+/// `Ã_j` of a node from the areas of its kept triangles `around`.
+fn smoothing_area_of(around: &[u32], areas: &[f64]) -> f64 {
+    around.iter().map(|&k| areas[k as usize] / 3.0).sum()
+}
+
+/// Zeroes node `j`'s gradients `pg` (its patch, in slot order) and adds the
+/// `(A_k/3) B_k / Ã_j` blocks of each of its triangles, in triangle and
+/// vertex order, at the slot `slot(vertex)` names: the one sum that a
+/// full rebuild and a rebuild on the previous topology both compute.
+fn add_gradients(
+    c: &FillCtx<'_>,
+    j: usize,
+    pg: &mut [[f64; 2]],
+    mut slot: impl FnMut(u32) -> usize,
+) {
+    pg.iter_mut().for_each(|g| *g = [0.0; 2]);
+    let inv = 1.0 / c.smoothing_area[j];
+    for &k in &c.nt[c.off[j]..c.off[j + 1]] {
+        let t = &c.tris[k as usize];
+        let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
+        // (A_k/3) B_k entries: b_i = (y_{i+1} - y_{i+2})/6, c_i = (x_{i+2} - x_{i+1})/6.
+        for a in 0..3 {
+            let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
+            let s = slot(t[a]);
+            pg[s][0] += (p1[1] - p2[1]) / 6.0 * inv;
+            pg[s][1] += (p2[0] - p1[0]) / 6.0 * inv;
+        }
     }
 }
 
@@ -785,25 +797,11 @@ fn fill_grads(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &[u32], grad: &mut [
             continue;
         }
         let pn = &nodes[a..b];
-        let pg = &mut grad[a - base..b - base];
-        pg.iter_mut().for_each(|g| *g = [0.0; 2]);
-        let inv = 1.0 / c.smoothing_area[j];
-        for &k in &c.nt[c.off[j]..c.off[j + 1]] {
-            let t = &c.tris[k as usize];
-            let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
-            // As in `fill_patches`, in the same order (the same sums).
-            for a in 0..3 {
-                let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
-                let gx = (p1[1] - p2[1]) / 6.0 * inv;
-                let gy = (p2[0] - p1[0]) / 6.0 * inv;
-                let slot = pn
-                    .iter()
-                    .position(|&w| w == t[a])
-                    .expect("the patch holds every vertex of its triangles");
-                pg[slot][0] += gx;
-                pg[slot][1] += gy;
-            }
-        }
+        add_gradients(c, j, &mut grad[a - base..b - base], |v| {
+            pn.iter()
+                .position(|&w| w == v)
+                .expect("the patch holds every vertex of its triangles")
+        });
     }
 }
 
