@@ -7,7 +7,9 @@ use std::os::raw::{c_char, c_void};
 
 use super::behaviour::{new_handle, nspfem_behaviour};
 use super::error::{nspfem_status, Failure};
-use crate::material::host::{HostBehaviour, HostFailure, HostIntegrator, HostStep};
+use crate::material::host::{
+    HostBehaviour, HostDeclaration, HostFailure, HostIntegrator, HostStep,
+};
 
 /// The arrays of one material group for one step, handed to the host's
 /// `integrate` callback. Symmetric tensors have 4 components per point in
@@ -236,22 +238,11 @@ pub extern "C" fn nspfem_behaviour_new_host(
         if callbacks.integrate.is_none() {
             return Err(Failure::null("callbacks->integrate"));
         }
-        // Not owning `user` until the behaviour exists: no `destroy` on
-        // failure.
-        let check = HostBehaviour::new(name, &isv, &mp, wave_speed, Box::new(NoHost));
-        check?;
-        let host = CHost { callbacks, user };
-        let b = HostBehaviour::new(name, &isv, &mp, wave_speed, Box::new(host))?;
+        // Checked before `user` is owned: no `destroy` on failure.
+        let declaration = HostDeclaration::new(name, &isv, &mp, wave_speed)?;
+        let host = Box::new(CHost { callbacks, user });
+        let b = HostBehaviour::from_declaration(declaration, host);
         write_out!(out, new_handle(std::sync::Arc::new(b)));
         Ok(())
     }}
-}
-
-/// Stands in for the host while the arguments are checked.
-struct NoHost;
-
-impl HostIntegrator for NoHost {
-    fn integrate(&self, _: HostStep<'_>) -> Result<(), HostFailure> {
-        Ok(())
-    }
 }

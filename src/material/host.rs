@@ -117,21 +117,22 @@ impl std::fmt::Debug for HostBehaviour {
     }
 }
 
-impl HostBehaviour {
-    /// A host behaviour (wrap it in an `Arc` to give it to a model) named
-    /// `name` with the scalar internal state
+/// What a host behaviour declares (names, sizes, wave speed), checked
+/// before the host hands over its integrator.
+#[derive(Debug, Clone)]
+pub struct HostDeclaration {
+    info: BehaviourInfo,
+    wave: Wave,
+}
+
+impl HostDeclaration {
+    /// A host behaviour named `name` with the scalar internal state
     /// variables `isv` and material properties `mp` (names, in the order of
     /// the per-point arrays), and the P-wave speed `wave_speed` (m/s; 0:
     /// from the properties `YoungModulus` (Pa) and `PoissonRatio`, which `mp`
     /// must then hold). Plane strain; `Temperature` (K) is its external
     /// state variable, as for the built-in laws.
-    pub fn new(
-        name: &str,
-        isv: &[&str],
-        mp: &[&str],
-        wave_speed: f64,
-        integrator: Box<dyn HostIntegrator>,
-    ) -> Result<HostBehaviour> {
+    pub fn new(name: &str, isv: &[&str], mp: &[&str], wave_speed: f64) -> Result<HostDeclaration> {
         let what = |m: String| Error::invalid(format!("host behaviour `{name}`: {m}"));
         if name.is_empty() {
             return Err(Error::invalid("a host behaviour needs a name"));
@@ -172,7 +173,7 @@ impl HostBehaviour {
             )));
         };
         let vars = |v: &[&str]| v.iter().map(|n| Variable::scalar(n)).collect();
-        Ok(HostBehaviour {
+        Ok(HostDeclaration {
             info: BehaviourInfo {
                 name: name.to_string(),
                 source: "host".into(),
@@ -182,10 +183,36 @@ impl HostBehaviour {
                 external_state_variables: vec![Variable::scalar("Temperature")],
                 parameters: vec![],
             },
-            integrator,
             wave,
-            dstrain: Mutex::new(Vec::new()),
         })
+    }
+}
+
+impl HostBehaviour {
+    /// The behaviour of `declaration` integrated by `integrator`.
+    pub fn from_declaration(
+        declaration: HostDeclaration,
+        integrator: Box<dyn HostIntegrator>,
+    ) -> HostBehaviour {
+        HostBehaviour {
+            info: declaration.info,
+            integrator,
+            wave: declaration.wave,
+            dstrain: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// A host behaviour (wrap it in an `Arc` to give it to a model):
+    /// [`HostDeclaration::new`] then [`HostBehaviour::from_declaration`].
+    pub fn new(
+        name: &str,
+        isv: &[&str],
+        mp: &[&str],
+        wave_speed: f64,
+        integrator: Box<dyn HostIntegrator>,
+    ) -> Result<HostBehaviour> {
+        let declaration = HostDeclaration::new(name, isv, mp, wave_speed)?;
+        Ok(HostBehaviour::from_declaration(declaration, integrator))
     }
 }
 
