@@ -6,11 +6,6 @@ pub fn peak_resident_bytes() -> Option<u64> {
     status_kib("VmHWM:").map(|k| k * 1024)
 }
 
-/// Resident memory of this process now (bytes), `VmRSS`; `None` off Linux.
-pub fn resident_bytes() -> Option<u64> {
-    status_kib("VmRSS:").map(|k| k * 1024)
-}
-
 /// A `kB` line of `/proc/self/status`.
 fn status_kib(key: &str) -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;

@@ -905,6 +905,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         );
     }
     let (c, src) = model.wave_speed();
+    let peak = crate::io::resources::peak_resident_bytes();
     let phases: Map<String, Value> = model
         .phase_times()
         .as_list()
@@ -920,9 +921,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "settle_steps": settle_steps,
         "final_time": model.time(),
         "wall_seconds": wall_s,
-        "peak_resident_bytes": crate::io::resources::peak_resident_bytes(),
-        "peak_resident_bytes_per_node": crate::io::resources::peak_resident_bytes()
-            .map(|p| p as f64 / model.n_nodes() as f64),
+        "peak_resident_bytes": peak,
+        "peak_resident_bytes_per_node": peak.map(|p| p as f64 / model.n_nodes() as f64),
         "dt_initial": model.dt0(),
         "dt_final": model.dt(),
         "wave_speed": c,
