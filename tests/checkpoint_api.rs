@@ -7,6 +7,8 @@
 
 #[path = "ogs_common/mod.rs"]
 mod ogs_common;
+#[path = "state_common/mod.rs"]
+mod state_common;
 
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
@@ -15,45 +17,12 @@ use std::ptr::null_mut;
 use nspfem::ffi::*;
 use nspfem::io::Scenario;
 use nspfem::Model;
+use state_common::state_bits;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join("nspfem-ckpt-api");
     std::fs::create_dir_all(&d).unwrap();
     d.join(name)
-}
-
-/// Everything a step changes, as bits.
-fn state_bits(m: &Model) -> Vec<u64> {
-    let mut v: Vec<u64> = vec![m.time().to_bits(), m.steps(), m.dt().to_bits()];
-    for arr in [
-        m.positions(),
-        m.displacements(),
-        m.velocities(),
-        m.accelerations_now(),
-    ] {
-        v.extend(arr.iter().flatten().map(|x| x.to_bits()));
-    }
-    for j in 0..m.n_nodes() {
-        v.extend(m.stress(j).iter().map(|x| x.to_bits()));
-        v.extend(m.strain(j).iter().map(|x| x.to_bits()));
-    }
-    for g in m.materials() {
-        for i in 0..g.nodes().len() {
-            v.extend(g.internal_state(i).iter().map(|x| x.to_bits()));
-        }
-    }
-    for k in 0..m.rigid_bodies().bodies().len() {
-        let r = m.rigid_body_reaction(k).unwrap();
-        v.extend(r.force.iter().map(|x| x.to_bits()));
-        v.extend([
-            r.normal.to_bits(),
-            r.tangential.to_bits(),
-            r.contacts as u64,
-        ]);
-    }
-    v.extend(m.mesh().triangles().iter().flatten().map(|&t| t as u64));
-    v.push(m.internal_work().to_bits());
-    v
 }
 
 /// Steps `m` and its checkpointed copy `n` steps each and compares them.

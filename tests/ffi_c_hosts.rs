@@ -4,31 +4,13 @@
 
 mod ffi_common;
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use ffi_common::*;
 
-fn build_c_vibration(dir: &str) -> PathBuf {
-    let dir = scratch(dir);
-    let exe = dir.join("vibration");
-    let lib = linkable_lib(&dir);
-    run(Command::new("gcc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-g"])
-        .arg(root().join("examples/c/vibration.c"))
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg("-L")
-        .arg(&lib)
-        .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .args(["-lnspfem", "-lm", "-o"])
-        .arg(&exe));
-    exe
-}
-
 #[test]
 fn c_vibration_matches_rust_api() {
-    let exe = build_c_vibration("ffi_c_vibration");
+    let exe = build_c_example("ffi_c_vibration", "vibration");
     let o = run(&mut Command::new(&exe));
     let c = parse_history(&o.stdout);
     let r = rust_elastic_history(4.0);
@@ -45,7 +27,7 @@ fn c_vibration_is_clean_under_valgrind() {
     if Command::new("valgrind").arg("--version").output().is_err() {
         panic!("valgrind is not installed (.ci/run installs it)");
     }
-    let exe = build_c_vibration("ffi_c_vibration_valgrind");
+    let exe = build_c_example("ffi_c_vibration_valgrind", "vibration");
     let o = Command::new("valgrind")
         .args([
             "--error-exitcode=1",
@@ -79,19 +61,7 @@ fn c_vibration_is_clean_under_valgrind() {
 /// The ten-line example of examples/C_API.md builds warning-free and runs.
 #[test]
 fn minimal_c_example_runs() {
-    let dir = scratch("ffi_c_minimal");
-    let exe = dir.join("minimal");
-    let lib = linkable_lib(&dir);
-    run(Command::new("gcc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror"])
-        .arg(root().join("examples/c/minimal.c"))
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg("-L")
-        .arg(&lib)
-        .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .args(["-lnspfem", "-o"])
-        .arg(&exe));
+    let exe = build_c_example("ffi_c_minimal", "minimal");
     let o = run(&mut Command::new(&exe));
     let out = String::from_utf8_lossy(&o.stdout);
     let d: f64 = out

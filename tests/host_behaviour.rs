@@ -7,8 +7,8 @@
 //! accepted/discarded outcome.
 
 mod ffi_common;
+mod state_common;
 
-use std::path::PathBuf;
 use std::process::Command;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -17,25 +17,7 @@ use ffi_common::*;
 use nspfem::material::host::{HostBehaviour, HostFailure, HostIntegrator, HostStep};
 use nspfem::material::tensor::Isotropic;
 use nspfem::{Error, Model};
-
-/// Builds the C host in a scratch folder of its own (`dir`: the tests run
-/// in parallel).
-fn build_c_host(dir: &str) -> PathBuf {
-    let dir = scratch(dir);
-    let exe = dir.join("host_elastic");
-    let lib = linkable_lib(&dir);
-    run(Command::new("gcc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-g"])
-        .arg(root().join("examples/c/host_elastic.c"))
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg("-L")
-        .arg(&lib)
-        .arg(format!("-Wl,-rpath,{}", lib.display()))
-        .args(["-lnspfem", "-lm", "-o"])
-        .arg(&exe));
-    exe
-}
+use state_common::state_bits;
 
 /// `(calls, accepted, discarded, destroyed, pending)` from the C host's
 /// closing comment line.
@@ -55,7 +37,7 @@ fn counts(stdout: &[u8]) -> [i64; 5] {
 
 #[test]
 fn elasticity_written_in_c_reproduces_the_built_in_bar() {
-    let exe = build_c_host("ffi_c_host_elastic");
+    let exe = build_c_example("ffi_c_host_elastic", "host_elastic");
     let o = run(Command::new(&exe).arg("4.0"));
     let c = parse_history(&o.stdout);
     let r = rust_elastic_history(4.0);
@@ -76,7 +58,7 @@ fn elasticity_written_in_c_reproduces_the_built_in_bar() {
 
 #[test]
 fn a_c_host_failure_is_retried_with_the_step_it_asks_for() {
-    let exe = build_c_host("ffi_c_host_flaky");
+    let exe = build_c_example("ffi_c_host_flaky", "host_elastic");
     // Every 7th call fails and asks for half the time step.
     let o = run(Command::new(&exe).args(["1.0", "7"]));
     let c = parse_history(&o.stdout);
@@ -163,11 +145,7 @@ fn a_host_that_keeps_failing_leaves_the_model_exactly_as_before() {
     for _ in 0..5 {
         m.step().unwrap();
     }
-    let bytes = |m: &mut Model| {
-        m.reset_phase_times();
-        postcard_state(m)
-    };
-    let before = bytes(&mut m);
+    let before = state_bits(&m);
     *flaky.fail.lock().unwrap() = true;
     let calls = flaky.calls.load(Ordering::SeqCst);
     let e = m.step().unwrap_err();
@@ -185,7 +163,10 @@ fn a_host_that_keeps_failing_leaves_the_model_exactly_as_before() {
         1 + m.options().max_retries as u64,
         "first try and every retry"
     );
-    assert!(bytes(&mut m) == before, "the failed step changed the model");
+    assert!(
+        state_bits(&m) == before,
+        "the failed step changed the model"
+    );
     let o = flaky.outcomes.lock().unwrap().clone();
     assert_eq!(
         o.len() as u64,
@@ -199,26 +180,6 @@ fn a_host_that_keeps_failing_leaves_the_model_exactly_as_before() {
     // It goes on once the host recovers.
     *flaky.fail.lock().unwrap() = false;
     m.step().unwrap();
-}
-
-/// The model's state as a checkpoint holds it (a host behaviour cannot be
-/// saved, so the model is compared through its serialised form directly).
-fn postcard_state(m: &Model) -> Vec<u8> {
-    let mut v: Vec<u64> = vec![m.time().to_bits(), m.steps(), m.dt().to_bits()];
-    for f in [
-        m.positions(),
-        m.displacements(),
-        m.velocities(),
-        m.accelerations_now(),
-    ] {
-        v.extend(f.iter().flatten().map(|x| x.to_bits()));
-    }
-    for j in 0..m.n_nodes() {
-        v.extend(m.stress(j).iter().map(|x| x.to_bits()));
-        v.extend(m.strain(j).iter().map(|x| x.to_bits()));
-    }
-    v.extend(m.mesh().triangles().iter().flatten().map(|&t| t as u64));
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
 #[test]

@@ -242,3 +242,24 @@ pub use ogs_common::ogs_lib;
 
 /// Properties of the bar for the elastic behaviours.
 pub const BAR_PROPS: [(&str, f64); 2] = [("YoungModulus", 100.0), ("PoissonRatio", 0.0)];
+
+/// Builds `examples/c/<name>.c` (C99, every warning an error, with the
+/// debugging information valgrind reports by) against the built library,
+/// in the scratch folder `dir` (one per test: the tests of a file run in
+/// parallel); returns the executable.
+pub fn build_c_example(dir: &str, name: &str) -> PathBuf {
+    let dir = scratch(dir);
+    let exe = dir.join(name);
+    let lib = linkable_lib(&dir);
+    run(Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-g"])
+        .arg(root().join(format!("examples/c/{name}.c")))
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg("-L")
+        .arg(&lib)
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .args(["-lnspfem", "-lm", "-o"])
+        .arg(&exe));
+    exe
+}
