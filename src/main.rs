@@ -50,6 +50,11 @@ enum Command {
         /// Continue the run saved in this checkpoint (same scenario file).
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
+        /// Override the scenario's `[stabilisation]`: `plain` (the paper's
+        /// NSPFEM) or the stabilisation parameter α (e.g. 0.6), memory as
+        /// in the scenario.
+        #[arg(long, value_name = "plain|ALPHA")]
+        stabilisation: Option<String>,
     },
     /// List the MFront behaviours of a generic-interface library, or describe
     /// one (TFEL version, kinematics, hypotheses, material properties in
@@ -74,6 +79,10 @@ enum Command {
         /// Also write the table as JSON to this file.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Integration: `plain` (the paper's NSPFEM), `stabilised` (α = 0.6)
+        /// or `both` (alternating steps, with the ratio of their times).
+        #[arg(long, default_value = "plain", value_parser = ["plain", "stabilised", "both"])]
+        integration: String,
     },
 }
 
@@ -89,6 +98,7 @@ fn main() -> ExitCode {
             quiet,
             checkpoint_every,
             restart,
+            stabilisation,
         } => {
             let out = out.unwrap_or_else(|| match &restart {
                 Some(ck) => ck
@@ -106,7 +116,7 @@ fn main() -> ExitCode {
                 restart,
                 interrupt: Some(interrupt_flag()),
             };
-            match run(scenario, out, &opts) {
+            match run(scenario, out, stabilisation.as_deref(), &opts) {
                 Ok(true) => return ExitCode::from(130),
                 Ok(false) => Ok(()),
                 Err(e) => Err(e),
@@ -117,7 +127,19 @@ fn main() -> ExitCode {
             behaviour,
             hypothesis,
         } => behaviours::behaviours(&library, behaviour.as_deref(), &hypothesis),
-        Command::Bench { sizes, steps, json } => bench::bench(&sizes, steps, json.as_deref()),
+        Command::Bench {
+            sizes,
+            steps,
+            json,
+            integration,
+        } => {
+            let integrations: &[bool] = match integration.as_str() {
+                "stabilised" => &[true],
+                "both" => &[false, true],
+                _ => &[false],
+            };
+            bench::bench(&sizes, steps, integrations, json.as_deref())
+        }
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -146,8 +168,27 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 }
 
 /// Runs a scenario; `Ok(true)` when it was interrupted.
-fn run(scenario: PathBuf, out: PathBuf, opts: &nspfem::io::RunOptions) -> nspfem::Result<bool> {
-    let s = nspfem::io::Scenario::load(&scenario)?;
+fn run(
+    scenario: PathBuf,
+    out: PathBuf,
+    stabilisation: Option<&str>,
+    opts: &nspfem::io::RunOptions,
+) -> nspfem::Result<bool> {
+    let mut s = nspfem::io::Scenario::load(&scenario)?;
+    if let Some(v) = stabilisation {
+        let memory = s.stabilisation.as_ref().and_then(|st| st.memory);
+        s.stabilisation = match v {
+            "plain" => None,
+            a => Some(nspfem::io::scenario::StabilisationSpec {
+                alpha: a.parse().map_err(|_| {
+                    nspfem::Error::invalid(format!(
+                        "--stabilisation takes `plain` or the parameter alpha (a number), got `{a}`"
+                    ))
+                })?,
+                memory,
+            }),
+        };
+    }
     eprintln!(
         "nspfem: {} ({})",
         scenario.display(),

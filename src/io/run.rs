@@ -45,6 +45,8 @@ enum Quantity {
     BodyDisplacement(usize, usize),
     KineticEnergy,
     InternalWork,
+    StabilisationEnergy,
+    TotalEnergy,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,7 +114,7 @@ fn node_quantity(q: &str) -> Option<fn(&Model, usize) -> f64> {
 /// Unit of a history column (for plot labels).
 pub fn unit_of(q: &str) -> &'static str {
     match q {
-        "kinetic_energy" | "internal_work" => "J/m",
+        "kinetic_energy" | "internal_work" | "stabilisation_energy" | "total_energy" => "J/m",
         "front_speed" => "m/s",
         "reaction_x"
         | "reaction_y"
@@ -158,6 +160,8 @@ impl Probe {
         let quantity = match spec.quantity.as_str() {
             "kinetic_energy" => Quantity::KineticEnergy,
             "internal_work" => Quantity::InternalWork,
+            "stabilisation_energy" => Quantity::StabilisationEnergy,
+            "total_energy" => Quantity::TotalEnergy,
             "front_speed" => Quantity::FrontSpeed,
             q @ ("reaction_x" | "reaction_y" | "reaction_normal" | "reaction_tangential" | "body_ux"
             | "body_uy" | "reaction_mean_x" | "reaction_mean_y") => {
@@ -183,7 +187,7 @@ impl Probe {
             }
             q => Quantity::Node(node_quantity(q).ok_or_else(|| {
                 bad(format!(
-                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, front_speed, reaction_x, reaction_y, reaction_normal, reaction_tangential, reaction_mean_x, reaction_mean_y, body_ux, body_uy, {}",
+                    "unknown quantity `{q}`; quantities: kinetic_energy, internal_work, stabilisation_energy, total_energy, front_speed, reaction_x, reaction_y, reaction_normal, reaction_tangential, reaction_mean_x, reaction_mean_y, body_ux, body_uy, {}",
                     NODE_QUANTITIES.map(|q| q.0).join(", ")
                 ))
             })?),
@@ -238,6 +242,8 @@ impl Probe {
         match self.quantity {
             Quantity::KineticEnergy => m.kinetic_energy(),
             Quantity::InternalWork => m.internal_work(),
+            Quantity::StabilisationEnergy => m.stabilisation_energy(),
+            Quantity::TotalEnergy => m.total_energy(),
             Quantity::Reaction(k, c) => {
                 let r = m.rigid_body_reaction(k).unwrap_or_default();
                 [r.force[0], r.force[1], r.normal, r.tangential][c]
@@ -683,7 +689,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                     dt: model.dt(),
                 })
             } else {
-                model.step_capped(t_next - model.time())
+                model.step_towards(t_next)
             };
             if let Err(e) = stepped {
                 // Keep what was computed: the model is as before the step.
@@ -930,6 +936,12 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "total_mass": total_mass,
         "kinetic_energy": model.kinetic_energy(),
         "internal_work": model.internal_work(),
+        "stabilisation_energy": model.stabilisation_energy(),
+        "total_energy": model.total_energy(),
+        "integration": if model.stabilisation().enabled() { "stabilised" } else { "plain" },
+        "stabilisation_alpha": model.stabilisation().alpha,
+        "stabilisation_memory": if model.stabilisation().memory.is_finite() { json!(model.stabilisation().memory) } else { json!("infinite") },
+        "objective_strain": model.options().objective_strain,
         "phase_seconds": phases,
         "outputs": vtk.len(),
         "vtk_write_seconds": vtk.write_seconds(),

@@ -12,6 +12,8 @@
 //!              type = "gmsh" file = "nodes.msh"
 //! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor,
 //!             dt_min_ratio = 1e-6 (floor of Δt/Δt₀), max_steps = 1e7 (of the run)
+//!             objective_strain = false (Hughes–Winget mid-step strain increments)
+//! [stabilisation] alpha = 0.6 (of μ), memory = τ (s, default infinite)   # absent: plain NSPFEM
 //! [node_sets] name = { x = .., y = .., x_min = .., x_max = .., y_min = .., y_max = .. }  or a list of such boxes (union)
 //! [[materials]] name, behaviour, density (kg/m³), nodes = "set" (default all), wave_speed (m/s, optional)
 //!               equivalent_plastic_strain = "ISV name" (shown as `equivalent_plastic_strain`)
@@ -36,7 +38,7 @@ use super::nodes::{self, Lattice};
 use crate::error::{Error, Result};
 use crate::material::builtin::builtin;
 use crate::material::{Behaviour, PropertyValue};
-use crate::solver::{Model, SolverOptions};
+use crate::solver::{Model, SolverOptions, StabilisationOptions};
 
 /// A parsed scenario file.
 #[derive(Debug, Clone, Deserialize)]
@@ -93,6 +95,9 @@ pub struct Scenario {
     /// at rest, in equilibrium).
     #[serde(default)]
     pub settle: Option<SettleSpec>,
+    /// Stabilisation of the nodal integration (absent: plain NSPFEM).
+    #[serde(default)]
+    pub stabilisation: Option<StabilisationSpec>,
     /// Directory of the scenario file (set by [`Scenario::load`]).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -184,6 +189,11 @@ pub struct TimeSpec {
     /// The most steps the run (and `[settle]`) may take (default 10⁷).
     #[serde(default)]
     pub max_steps: Option<u64>,
+    /// Incrementally objective strain increments (mid-step gradient,
+    /// Hughes & Winget) instead of the paper's small-strain increments
+    /// (default false).
+    #[serde(default)]
+    pub objective_strain: bool,
 }
 
 fn default_cfl() -> f64 {
@@ -350,6 +360,25 @@ pub struct OptimisationSpec {
     pub max_iterations: Option<u32>,
 }
 
+/// `[stabilisation]`: the non-affine stabilisation of the nodal
+/// integration (`crate::solver::stabilisation`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilisationSpec {
+    /// Stabilisation parameter α, a fraction of the shear modulus
+    /// (default 0.6; 0: plain NSPFEM).
+    #[serde(default = "default_stabilisation_alpha")]
+    pub alpha: f64,
+    /// Memory time τ of the stabilisation's reference configuration, s
+    /// (default: infinite, the reference is kept).
+    #[serde(default)]
+    pub memory: Option<f64>,
+}
+
+fn default_stabilisation_alpha() -> f64 {
+    crate::solver::stabilisation::DEFAULT_ALPHA
+}
+
 /// `[settle]`: damped dynamics before `t = 0` (see [`Model::settle`]):
 /// the run starts from the settled state, at rest, with time and
 /// displacements counted from there.
@@ -498,7 +527,8 @@ pub struct ProbeSpec {
     /// Quantity: `x`, `y`, `ux`, `uy`, `vx`, `vy`, `speed`, `ax`, `ay`,
     /// `sxx`, `syy`, `szz`, `sxy` (Pa), `exx`, `eyy`, `exy`,
     /// `equivalent_plastic_strain`, `kinetic_energy` (J/m), `internal_work`
-    /// (J/m), `mass` (kg/m).
+    /// (J/m), `stabilisation_energy` (J/m), `total_energy` (J/m, see
+    /// [`Model::total_energy`]), `mass` (kg/m).
     pub quantity: String,
     /// Rigid body of the `reaction_*` and `body_*` quantities
     /// (`reaction_mean_x`/`_y`: the mean reaction since the previous
@@ -855,6 +885,7 @@ impl Scenario {
             cfl: self.time.cfl,
             dt_max: self.time.dt_max,
             flip_hysteresis: self.mesh.flip_hysteresis,
+            objective_strain: self.time.objective_strain,
             ..SolverOptions::default()
         };
         if let Some(r) = self.time.max_retries {
@@ -886,6 +917,14 @@ impl Scenario {
             model
                 .set_optimisation_options(oo)
                 .map_err(|e| self.err(format!("[optimisation]: {e}")))?;
+        }
+        if let Some(st) = &self.stabilisation {
+            model
+                .set_stabilisation(StabilisationOptions::stabilised(
+                    st.alpha,
+                    st.memory.unwrap_or(f64::INFINITY),
+                ))
+                .map_err(|e| self.err(format!("[stabilisation]: {e}")))?;
         }
         for m in &self.materials {
             let b = self.behaviour(m)?;

@@ -335,6 +335,18 @@ impl MaterialGroup {
     pub fn density(&self, i: usize) -> f64 {
         self.density[i]
     }
+    /// Shear modulus μ = E/(2(1+ν)) at group node `i`, Pa, when the
+    /// behaviour has the material properties `YoungModulus` and
+    /// `PoissonRatio` (None otherwise).
+    pub fn shear_modulus(&self, i: usize) -> Option<f64> {
+        let names = &self.behaviour.info().material_properties;
+        let find = |n: &str| names.iter().position(|v| v.name == n);
+        let (e, nu) = (find("YoungModulus")?, find("PoissonRatio")?);
+        let mp = self.material_properties(i);
+        let mu = mp[e] / (2.0 * (1.0 + mp[nu]));
+        (mu.is_finite() && mu > 0.0).then_some(mu)
+    }
+
     /// Largest P-wave speed in the group, m/s, and where it comes from.
     pub fn wave_speed(&self) -> (f64, WaveSpeedSource) {
         (self.wave_speed, self.wave_speed_source)

@@ -48,7 +48,7 @@ pub const MIN_TRIANGLE_AREA: f64 = 1e-10;
 pub const DEFAULT_FLIP_HYSTERESIS: f64 = 0.02;
 
 /// Node count below which the per-node loops run sequentially.
-const PAR_MIN: usize = 2048;
+pub(crate) const PAR_MIN: usize = 2048;
 
 /// The mesh of the current node positions.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -637,18 +637,49 @@ impl Mesh {
     /// Strain increments `Δε_j = B̃_j Δu` as engineering components
     /// `[Δε_xx, Δε_yy, Δγ_xy]`, one per node (zero at an isolated node).
     pub fn strain_increments(&self, du: &[[f64; 2]], out: &mut [[f64; 3]]) {
+        self.increments(du, false, out);
+    }
+
+    /// Incrementally objective strain increments: the symmetric part of
+    /// the displacement-increment gradient on the mid-step configuration
+    /// (Hughes & Winget 1980): with `L = ∇Δu` the smoothed gradient on the
+    /// start-of-step mesh, `L_½ = L (I + L/2)⁻¹` and `Δε = sym(L_½)`, exact
+    /// zero for a rigid rotation of any angle; [`Mesh::strain_increments`]
+    /// gives `Δε = sym(L)`, which a rotation by `Δθ` strains by `−Δθ²/2`
+    /// (method.md, as in the paper).
+    pub fn objective_strain_increments(&self, du: &[[f64; 2]], out: &mut [[f64; 3]]) {
+        self.increments(du, true, out);
+    }
+
+    fn increments(&self, du: &[[f64; 2]], midpoint: bool, out: &mut [[f64; 3]]) {
         debug_assert_eq!(du.len(), self.n_nodes);
         debug_assert_eq!(out.len(), self.n_nodes);
         let one = |j: usize| -> [f64; 3] {
             let (nb, g) = self.patch(j);
-            let mut e = [0.0; 3];
+            // L = [[l00, l01], [l10, l11]], l_ab = ∂Δu_a/∂x_b.
+            let mut l = [0.0; 4];
             for (&i, g) in nb.iter().zip(g) {
                 let d = du[i as usize];
-                e[0] += g[0] * d[0];
-                e[1] += g[1] * d[1];
-                e[2] += g[1] * d[0] + g[0] * d[1];
+                l[0] += g[0] * d[0];
+                l[1] += g[1] * d[0];
+                l[2] += g[0] * d[1];
+                l[3] += g[1] * d[1];
             }
-            e
+            if midpoint {
+                // (I + L/2)⁻¹ = adj / det.
+                let (a, b, c, d) = (1.0 + 0.5 * l[0], 0.5 * l[1], 0.5 * l[2], 1.0 + 0.5 * l[3]);
+                let det = a * d - b * c;
+                if det > 0.0 {
+                    let inv = [d / det, -b / det, -c / det, a / det];
+                    l = [
+                        l[0] * inv[0] + l[1] * inv[2],
+                        l[0] * inv[1] + l[1] * inv[3],
+                        l[2] * inv[0] + l[3] * inv[2],
+                        l[2] * inv[1] + l[3] * inv[3],
+                    ];
+                }
+            }
+            [l[0], l[3], l[1] + l[2]]
         };
         if self.n_nodes >= PAR_MIN {
             out.par_iter_mut()

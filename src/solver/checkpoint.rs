@@ -41,7 +41,7 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 
 /// The checkpoint format this nspfem writes and reads.
 /// Version 2: the end-of-step scratch of a material group is not saved.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

@@ -9,9 +9,11 @@
 pub mod checkpoint;
 pub mod contact;
 mod optimise;
+pub mod stabilisation;
 mod timing;
 
 pub use optimise::{OptimisationOptions, OptimisationReport};
+pub use stabilisation::StabilisationOptions;
 pub use timing::PhaseTimes;
 
 use std::sync::Arc;
@@ -49,6 +51,11 @@ pub struct SolverOptions {
     /// takes; more fail with [`Error::StepLimit`], the model as after the
     /// last step.
     pub max_steps_per_call: u64,
+    /// Incrementally objective strain increments (the mid-step gradient of
+    /// Hughes & Winget, see [`Mesh::objective_strain_increments`]) instead of the
+    /// paper's small-strain increments on the start-of-step mesh.
+    #[serde(default)]
+    pub objective_strain: bool,
 }
 
 /// Default [`SolverOptions::dt_min_ratio`]: a run whose time step fell a
@@ -72,6 +79,7 @@ impl Default for SolverOptions {
             flip_hysteresis: crate::mesh::DEFAULT_FLIP_HYSTERESIS,
             dt_min_ratio: DEFAULT_DT_MIN_RATIO,
             max_steps_per_call: DEFAULT_MAX_STEPS_PER_CALL,
+            objective_strain: false,
         }
     }
 }
@@ -97,6 +105,13 @@ struct Scratch {
     u: Vec<[f64; 2]>,
     v: Vec<[f64; 2]>,
     a: Vec<[f64; 2]>,
+    /// Shear modulus per node (Pa), for the stabilisation.
+    shear: Vec<f64>,
+    /// The shear modulus times the node's stabilisation weight (Pa).
+    modulus: Vec<f64>,
+    stabilisation: stabilisation::Buffers,
+    /// Stabilisation energy at the end of the step being computed.
+    stabilisation_energy: f64,
 }
 
 /// A host's function called after every step of [`Model::advance_to`] and
@@ -157,6 +172,15 @@ pub struct Model {
     optimisation_failures: u64,
     last_optimisation_step: u64,
     rigid_bodies: contact::RigidBodies,
+    /// Stabilisation of the nodal integration (plain NSPFEM by default).
+    stabilisation: StabilisationOptions,
+    /// Reference positions of the stabilisation (empty when it is off).
+    x_ref: Vec<[f64; 2]>,
+    /// Stabilisation weight per node, in [0, 1]: the least secant ratio
+    /// the node has seen (empty when it is off).
+    stab_weight: Vec<f64>,
+    /// Stabilisation energy of the current state, J/m.
+    stabilisation_energy: f64,
     /// Not saved in checkpoints: the host sets it again.
     #[serde(skip)]
     hook: Hook,
@@ -261,6 +285,10 @@ impl Model {
             optimisation_failures: 0,
             last_optimisation_step: 0,
             rigid_bodies: contact::RigidBodies::default(),
+            stabilisation: StabilisationOptions::default(),
+            x_ref: Vec::new(),
+            stab_weight: Vec::new(),
+            stabilisation_energy: 0.0,
             hook: Hook::default(),
         })
     }
@@ -566,6 +594,46 @@ impl Model {
         Ok(())
     }
 
+    /// Stabilisation of the nodal integration ([`stabilisation`]).
+    pub fn stabilisation(&self) -> &StabilisationOptions {
+        &self.stabilisation
+    }
+
+    /// Sets the stabilisation of the nodal integration (see
+    /// [`stabilisation`]; [`StabilisationOptions::plain`] for the paper's
+    /// NSPFEM). Switching it on takes the current positions as its
+    /// reference (no stabilisation force until the body deforms further);
+    /// changing `alpha` or the memory of a stabilised model keeps the
+    /// reference. The model prepares again before its next step.
+    pub fn set_stabilisation(&mut self, o: StabilisationOptions) -> Result<()> {
+        o.check()?;
+        if o.enabled() {
+            if self.x_ref.len() != self.x.len() {
+                self.x_ref.clone_from(&self.x);
+                self.stab_weight = vec![1.0; self.x.len()];
+            }
+        } else {
+            self.x_ref = Vec::new();
+            self.stab_weight = Vec::new();
+            self.stabilisation_energy = 0.0;
+        }
+        self.stabilisation = o;
+        self.scratch.stabilisation.reference_moved();
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// Energy stored in the stabilisation, J per metre of thickness (0 for
+    /// plain NSPFEM).
+    pub fn stabilisation_energy(&self) -> f64 {
+        self.stabilisation_energy
+    }
+
+    /// Reference positions of the stabilisation (empty when it is off), m.
+    pub fn stabilisation_reference(&self) -> &[[f64; 2]] {
+        &self.x_ref
+    }
+
     /// The wave speed the time step uses (largest over the materials), m/s,
     /// and where it comes from.
     pub fn wave_speed(&self) -> (f64, WaveSpeedSource) {
@@ -577,7 +645,7 @@ impl Model {
 
     fn cfl_dt(&self, mesh: &Mesh) -> f64 {
         let c = self.wave_speed().0;
-        let dt = self.options.cfl * mesh.h_min() / c;
+        let dt = self.options.cfl * self.stabilisation.dt_factor() * mesh.h_min() / c;
         match self.options.dt_max {
             Some(m) => dt.min(m),
             None => dt,
@@ -606,6 +674,17 @@ impl Model {
         let mut a = std::mem::take(&mut self.scratch.a);
         let mut f = std::mem::take(&mut self.scratch.f_int);
         self.mesh.internal_forces(&self.scratch.stress, &mut f);
+        if self.stabilisation.enabled() {
+            self.stabilisation_energy = stabilisation::add_forces(
+                self.stabilisation.alpha,
+                &self.mesh,
+                &self.x,
+                &self.x_ref,
+                &self.scratch.modulus,
+                &mut self.scratch.stabilisation,
+                &mut f,
+            );
+        }
         self.accelerations(&f, &mut a);
         if let Some(j) = a
             .iter()
@@ -671,6 +750,26 @@ impl Model {
         }
         s.deps.resize(n, [0.0; 3]);
         s.stress.resize(n, [0.0; 3]);
+        if self.stabilisation.enabled() {
+            s.shear.resize(n, 0.0);
+            for (j, m) in s.shear.iter_mut().enumerate() {
+                let (g, i) = self.node_group[j];
+                let g = &self.groups[g as usize];
+                *m = g.shear_modulus(i as usize).unwrap_or_else(|| {
+                    // No elastic properties: the shear modulus of a
+                    // solid with ν = 1/4 and the same P-wave modulus.
+                    let c = g.wave_speed().0;
+                    g.density(i as usize) * c * c / 3.0
+                });
+            }
+            if self.stab_weight.len() != n {
+                self.stab_weight = vec![1.0; n];
+            }
+            s.modulus.clear();
+            s.modulus
+                .extend(s.shear.iter().zip(&self.stab_weight).map(|(m, w)| m * w));
+            s.stabilisation.reserve(n);
+        }
     }
 
     /// Nodal stresses `[σ_xx, σ_yy, σ_xy]` into the scratch buffer, from `s0`
@@ -712,6 +811,29 @@ impl Model {
     /// One step whose time step is at most `dt_cap` (s).
     pub fn step_capped(&mut self, dt_cap: f64) -> Result<StepInfo> {
         self.prepared_or_undone(|m| m.step_prepared(dt_cap))
+    }
+
+    /// One step towards the time `t_end` (s): the interval left is divided
+    /// into equal steps no longer than the CFL time step, and this is the
+    /// first of them (the last one lands on `t_end`). Landing on a time
+    /// with [`Model::step_capped`] ends the interval with a short step; a
+    /// sequence of full and short steps repeated at every output breaks
+    /// the velocity-Verlet step's conservation of energy and pumps energy
+    /// into the stiffest modes (the bar of `examples/vibration.toml`,
+    /// output every 0.1 s, gains 18 % of its energy over 50 periods with
+    /// capped steps).
+    pub fn step_towards(&mut self, t_end: f64) -> Result<StepInfo> {
+        self.prepared_or_undone(|m| m.step_towards_prepared(t_end))
+    }
+
+    fn step_towards_prepared(&mut self, t_end: f64) -> Result<StepInfo> {
+        let rest = t_end - self.time;
+        let cap = if rest > 0.0 && self.dt > 0.0 {
+            rest / (rest / self.dt * (1.0 - 1e-9)).ceil().max(1.0)
+        } else {
+            rest
+        };
+        self.step_prepared(cap)
     }
 
     /// [`Model::step_capped`] on a prepared model.
@@ -885,8 +1007,13 @@ impl Model {
         let t1 = Instant::now();
         self.times.update += t1 - t0;
         // 3: strain increments on the current mesh, behaviour integration.
-        self.mesh
-            .strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        if self.options.objective_strain {
+            self.mesh
+                .objective_strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        } else {
+            self.mesh
+                .strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        }
         let t2 = Instant::now();
         self.times.strain += t2 - t1;
         for (gi, g) in self.groups.iter_mut().enumerate() {
@@ -916,6 +1043,18 @@ impl Model {
         self.gather_stress(true);
         let mut f = std::mem::take(&mut self.scratch.f_int);
         self.mesh_next.internal_forces(&self.scratch.stress, &mut f);
+        if self.stabilisation.enabled() {
+            let s = &mut self.scratch;
+            s.stabilisation_energy = stabilisation::add_forces(
+                self.stabilisation.alpha,
+                &self.mesh_next,
+                &s.x,
+                &self.x_ref,
+                &s.modulus,
+                &mut s.stabilisation,
+                &mut f,
+            );
+        }
         let t5 = Instant::now();
         self.times.internal_force += t5 - t4;
         // 5–6: accelerations, second half-step.
@@ -984,6 +1123,10 @@ impl Model {
             .iter()
             .map(|g| g.increment_work(self.mesh_next.smoothing_areas()))
             .sum::<f64>();
+        if self.stabilisation.enabled() {
+            self.stabilisation_energy = self.scratch.stabilisation_energy;
+            self.update_stabilisation_reference(dt);
+        }
         for g in &mut self.groups {
             g.commit();
         }
@@ -1125,7 +1268,7 @@ impl Model {
         // that short would only divide impulses by a vanishing interval.
         while self.time < t_end * (1.0 - 1e-12) && t_end - self.time > 1e-12 * self.dt.max(0.0) {
             self.check_step_limit("advance_to", self.steps - start)?;
-            let info = self.step_capped(t_end - self.time)?;
+            let info = self.step_towards_prepared(t_end)?;
             self.after_call_step("advance_to", self.steps - start, &info)?;
         }
         Ok(self.steps - start)
@@ -1255,6 +1398,31 @@ impl Model {
     pub fn internal_work(&self) -> f64 {
         self.internal_work
     }
+    /// Potential energy of gravity relative to the initial positions,
+    /// `−Σ_j m_j g·u_j`, J per metre (with the model's gravity now).
+    pub fn gravity_potential(&self) -> f64 {
+        let g = self.gravity;
+        -self
+            .u
+            .iter()
+            .zip(&self.mass)
+            .map(|(u, m)| m * (g[0] * u[0] + g[1] * u[1]))
+            .sum::<f64>()
+    }
+
+    /// Total energy, J per metre: kinetic energy + work done by the
+    /// stresses ([`Model::internal_work`]: stored elastic energy plus
+    /// dissipation) + stabilisation energy + gravity potential. Constant
+    /// for a body under gravity alone but for the energy the contacts
+    /// dissipate and the work of external forces and prescribed velocities
+    /// (not counted); a rise means the step created energy.
+    pub fn total_energy(&self) -> f64 {
+        self.kinetic_energy()
+            + self.internal_work
+            + self.stabilisation_energy
+            + self.gravity_potential()
+    }
+
     /// Adds a rigid body (its points are its position now). Returns its
     /// index. A closed body must not hold nodes: a node deeper inside it
     /// than `h/1000` is an error naming the node (nodes on its faces are

@@ -330,6 +330,12 @@ impl Model {
         self.trial_outcome(self.groups.len(), true);
         std::mem::swap(&mut self.mesh, &mut self.mesh_next);
         self.x = x;
+        if self.stabilisation.enabled() {
+            // The stabilisation forgets: its reference is the optimised mesh.
+            self.x_ref.clone_from(&self.x);
+            self.scratch.stabilisation.reference_moved();
+            self.stabilisation_energy = 0.0;
+        }
         self.optimisations += 1;
         self.dt = self.cfl_dt(&self.mesh);
         Ok(OptimisationReport {
