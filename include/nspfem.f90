@@ -433,6 +433,35 @@ module nspfem
       real(c_double), intent(out) :: kinetic, internal_work   ! J/m
       integer(c_int) :: nspfem_model_get_energies
     end function
+    function nspfem_model_set_stabilisation(model, alpha, memory) &
+        bind(c, name="nspfem_model_set_stabilisation")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), value :: alpha    ! of the shear modulus; 0: plain NSPFEM
+      real(c_double), value :: memory   ! s; ieee_value(x, ieee_positive_inf): kept
+      integer(c_int) :: nspfem_model_set_stabilisation
+    end function
+    function nspfem_model_get_stabilisation(model, alpha, memory) &
+        bind(c, name="nspfem_model_get_stabilisation")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), intent(out) :: alpha, memory
+      integer(c_int) :: nspfem_model_get_stabilisation
+    end function
+    function nspfem_model_set_objective_strain(model, on) &
+        bind(c, name="nspfem_model_set_objective_strain")
+      import :: c_int, c_ptr, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_int32_t), value :: on
+      integer(c_int) :: nspfem_model_set_objective_strain
+    end function
+    function nspfem_model_get_total_energy(model, stabilisation, total) &
+        bind(c, name="nspfem_model_get_total_energy")
+      import :: c_int, c_ptr, c_double
+      type(c_ptr), value :: model
+      real(c_double), intent(out) :: stabilisation, total   ! J/m
+      integer(c_int) :: nspfem_model_get_total_energy
+    end function
     function nspfem_model_get_node_materials(model, out, len) &
         bind(c, name="nspfem_model_get_node_materials")
       import :: c_int, c_ptr, c_size_t

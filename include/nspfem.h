@@ -1200,6 +1200,44 @@ enum nspfem_status nspfem_model_get_node_materials(const struct nspfem_model *mo
                                                    size_t *out,
                                                    size_t len);
 
+/**
+ * Sets the stabilisation of the nodal integration: `alpha` in [0, 10] (a
+ * fraction of the shear modulus; 0: the plain NSPFEM of the paper, the
+ * default; 0.6 is the value the README's measurements favour) and the memory time `memory` of its reference configuration
+ * in s (> 0; pass `INFINITY` to keep the reference). Switching it on takes
+ * the current positions as the reference. The time step shrinks by
+ * `1/sqrt(1 + alpha/2)`. See the README, "Stabilised integration".
+ */
+enum nspfem_status nspfem_model_set_stabilisation(struct nspfem_model *model,
+                                                  double alpha,
+                                                  double memory);
+
+/**
+ * Writes the stabilisation parameter and memory time (s; `INFINITY`: the
+ * reference is kept) into `*alpha` and `*memory`.
+ */
+enum nspfem_status nspfem_model_get_stabilisation(const struct nspfem_model *model,
+                                                  double *alpha,
+                                                  double *memory);
+
+/**
+ * Chooses the strain increments: `on` ≠ 0 for incrementally objective
+ * ones (the mid-step gradient of Hughes & Winget: a rigid rotation of any
+ * angle strains nothing), 0 for the paper's small-strain increments on the
+ * start-of-step mesh (the default).
+ */
+enum nspfem_status nspfem_model_set_objective_strain(struct nspfem_model *model, int32_t on);
+
+/**
+ * Writes the energy stored in the stabilisation (J per metre of
+ * thickness; 0 for plain NSPFEM) into `*stabilisation`, and the total
+ * energy (kinetic + work of the stresses + stabilisation + gravity
+ * potential relative to the initial positions) into `*total`.
+ */
+enum nspfem_status nspfem_model_get_total_energy(const struct nspfem_model *model,
+                                                 double *stabilisation,
+                                                 double *total);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

@@ -215,3 +215,81 @@ fn energies_and_node_materials() {
     assert!(untouched.is_nan(), "a failing call wrote an out-argument");
     nspfem_model_free(m);
 }
+
+/// The stabilisation through the C API: a bad value is refused by name and
+/// leaves the setting as it was; the setting reads back; a stabilised,
+/// objective-strain column settling under gravity on a fixed base keeps its
+/// total energy (kinetic + work of the stresses + stabilisation + gravity)
+/// within 1 % of the energy it converts.
+#[test]
+fn stabilisation_through_the_c_api() {
+    let (nx, ny, h) = (5usize, 11usize, 0.1);
+    let xy: Vec<f64> = (0..nx * ny)
+        .flat_map(|k| [(k % nx) as f64 * h, (k / nx) as f64 * h])
+        .collect();
+    let n = nx * ny;
+    let all: Vec<usize> = (0..n).collect();
+    let (m, st) = ffi_common::c_elastic_model(&xy, h, 5e6, 2000.0, &[("column", &all)]);
+    assert_eq!(st, nspfem_status::Ok);
+    let (mut a, mut mem) = (-1.0, -1.0);
+    assert_eq!(
+        nspfem_model_get_stabilisation(m, &mut a, &mut mem),
+        nspfem_status::Ok
+    );
+    assert_eq!((a, mem), (0.0, f64::INFINITY));
+    assert_eq!(
+        nspfem_model_set_stabilisation(m, -0.5, f64::INFINITY),
+        nspfem_status::InvalidInput
+    );
+    // SAFETY: nspfem_last_error returns a NUL-terminated string.
+    let msg = unsafe { CStr::from_ptr(nspfem_last_error()) }
+        .to_string_lossy()
+        .to_string();
+    assert!(msg.contains("alpha"), "{msg}");
+    assert_eq!(
+        nspfem_model_set_stabilisation(m, 0.6, 0.0),
+        nspfem_status::InvalidInput
+    );
+    assert_eq!(
+        nspfem_model_get_stabilisation(m, &mut a, &mut mem),
+        nspfem_status::Ok
+    );
+    assert_eq!((a, mem), (0.0, f64::INFINITY));
+    assert_eq!(
+        nspfem_model_set_stabilisation(m, 0.6, f64::INFINITY),
+        nspfem_status::Ok
+    );
+    assert_eq!(nspfem_model_set_objective_strain(m, 1), nspfem_status::Ok);
+    let base: Vec<usize> = (0..nx).collect();
+    for dof in 0..2 {
+        assert_eq!(
+            nspfem_model_prescribe_velocity(m, base.as_ptr(), nx, dof, 0.0),
+            nspfem_status::Ok
+        );
+    }
+    assert_eq!(nspfem_model_set_gravity(m, 0.0, -10.0), nspfem_status::Ok);
+    let mut steps = 0;
+    assert_eq!(
+        nspfem_model_advance_to(m, 0.05, &mut steps),
+        nspfem_status::Ok
+    );
+    let (mut ke, mut work, mut stab, mut total) = (0.0, 0.0, 0.0, 0.0);
+    assert_eq!(
+        nspfem_model_get_energies(m, &mut ke, &mut work),
+        nspfem_status::Ok
+    );
+    assert_eq!(
+        nspfem_model_get_total_energy(m, &mut stab, &mut total),
+        nspfem_status::Ok
+    );
+    assert!(work > 0.0 && stab >= 0.0);
+    assert!(
+        total.abs() <= 0.01 * (ke + work),
+        "total {total}, kinetic {ke}, work {work}"
+    );
+    assert_eq!(
+        nspfem_model_get_total_energy(m, null_mut(), &mut total),
+        nspfem_status::NullArgument
+    );
+    nspfem_model_free(m);
+}

@@ -113,7 +113,7 @@ class FieldsMixin:
         """
         return self._fill("nspfem_model_get_prescribed_reactions", (self.n_nodes, 2))
 
-    # --- energies (computed here: the C API has no energy getter) ---------
+    # --- energies ---------------------------------------------------------
     def energies(self) -> tuple[float, float]:
         """``(kinetic, internal_work)``, J per metre of thickness: the kinetic
         energy ``½ Σ m_j |v_j|²`` and the work done by the stresses since the
@@ -131,6 +131,23 @@ class FieldsMixin:
     def internal_work(self) -> float:
         """Work done by the stresses since the start, J/m (see :meth:`energies`)."""
         return self.energies()[1]
+
+    def stabilisation_energy(self) -> float:
+        """Energy stored in the stabilisation of the nodal integration, J/m
+        (0 for plain NSPFEM; see :meth:`Model.set_stabilisation`)."""
+        stab, total = c_double(), c_double()
+        check(lib.nspfem_model_get_total_energy(self.handle, byref(stab), byref(total)),
+              "nspfem_model_get_total_energy")
+        return float(stab.value)
+
+    def total_energy(self) -> float:
+        """Kinetic energy + work of the stresses + stabilisation energy +
+        gravity potential relative to the initial positions, J/m: constant
+        under gravity alone but for what contacts dissipate."""
+        stab, total = c_double(), c_double()
+        check(lib.nspfem_model_get_total_energy(self.handle, byref(stab), byref(total)),
+              "nspfem_model_get_total_energy")
+        return float(total.value)
 
     def node_materials(self) -> np.ndarray:
         """The material index of every node, (N,) int64; -1 for a node

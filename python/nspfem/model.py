@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from ctypes import byref, c_double, c_size_t, c_uint64, c_void_p
 from typing import Any, Callable, Mapping, Optional, Sequence, Union
@@ -60,7 +61,9 @@ class Model(FieldsMixin, RigidBodiesMixin):
     Running: :meth:`prepare`, :meth:`step` (returns a :class:`StepInfo`),
     :meth:`advance_to`, :meth:`settle`, :meth:`set_time_step_control`,
     :meth:`set_step_limits`, :meth:`set_step_callback`,
-    :meth:`set_optimisation`, :meth:`optimise_mesh`; :attr:`time`,
+    :meth:`set_optimisation`, :meth:`optimise_mesh`,
+    :meth:`set_stabilisation` (stabilised nodal integration),
+    :meth:`set_objective_strain`; :attr:`time`,
     :attr:`dt`, :attr:`steps`, :attr:`optimisations`. A failed step leaves
     the model exactly as before it.
 
@@ -391,6 +394,31 @@ class Model(FieldsMixin, RigidBodiesMixin):
             self.handle, A.as_float(trigger_ratio, "trigger_ratio"), A.as_float(omega, "omega"),
             A.as_count(max_iterations, "max_iterations"), A.as_float(tolerance, "tolerance"),
             A.as_count(min_steps_between, "min_steps_between")), "nspfem_model_set_optimisation")
+
+    def set_stabilisation(self, alpha: float = 0.6, memory: float = math.inf) -> None:
+        """Stabilised nodal integration (README, "Stabilised integration"):
+        ``alpha`` in [0, 10] a fraction of the shear modulus (0: the paper's
+        plain NSPFEM, the default of a new model), ``memory`` > 0 the memory
+        time of its reference configuration in s (``math.inf``: kept)."""
+        a = A.as_float(alpha, "alpha")
+        mem = A.as_float(memory, "memory", finite=False)
+        if math.isnan(mem):
+            raise InvalidInput("memory is NaN (s; math.inf keeps the reference)")
+        check(lib.nspfem_model_set_stabilisation(self.handle, a, mem), "nspfem_model_set_stabilisation")
+
+    @property
+    def stabilisation(self) -> tuple[float, float]:
+        """``(alpha, memory)`` of the stabilisation (alpha 0: plain NSPFEM)."""
+        a, mem = c_double(), c_double()
+        check(lib.nspfem_model_get_stabilisation(self.handle, byref(a), byref(mem)),
+              "nspfem_model_get_stabilisation")
+        return float(a.value), float(mem.value)
+
+    def set_objective_strain(self, on: bool = True) -> None:
+        """Incrementally objective strain increments (Hughes & Winget
+        mid-step gradient) instead of the paper's small-strain increments."""
+        check(lib.nspfem_model_set_objective_strain(self.handle, 1 if on else 0),
+              "nspfem_model_set_objective_strain")
 
     def optimise_mesh(self) -> OptimisationReport:
         """Optimises the mesh now; the model is as before on failure."""

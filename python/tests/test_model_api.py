@@ -270,3 +270,32 @@ def test_energies_and_node_materials(elastic):
     ke, work = m.energies()
     assert ke == pytest.approx(want, rel=1e-12) and work == 0.0
     assert m.kinetic_energy() == ke and m.internal_work() == 0.0
+
+
+def test_stabilisation_and_total_energy(elastic):
+    """The stabilised integration through Python: settings read back, bad
+    values refused by name, an elastic block dropped under gravity keeps its
+    total energy (kinetic + work of the stresses + stabilisation + gravity
+    potential) to 1 % of the energy it converts, and the stabilisation
+    stores energy once the block deforms non-affinely."""
+    import math
+    xy, h = block(11, 6)
+    m = nspfem.Model(xy, h)
+    m.add_material("b", elastic, 1000.0, np.arange(len(xy)), {"YoungModulus": 1e5, "PoissonRatio": 0.3})
+    assert m.stabilisation == (0.0, math.inf)
+    m.set_stabilisation()
+    assert m.stabilisation == (0.6, math.inf)
+    with pytest.raises(nspfem.InvalidInput, match="alpha"):
+        m.set_stabilisation(-1.0)
+    with pytest.raises(nspfem.InvalidInput, match="memory"):
+        m.set_stabilisation(0.6, 0.0)
+    assert m.stabilisation == (0.6, math.inf)
+    m.set_objective_strain(True)
+    m.set_gravity(0.0, -10.0)
+    for j in np.flatnonzero(xy[:, 1] < 1e-9):
+        m.prescribe_velocity(int(j), 1, 0.0)
+    m.advance_to(0.2)
+    ke, work = m.energies()
+    assert m.stabilisation_energy() > 0.0
+    total = m.total_energy()
+    assert abs(total) <= 1e-2 * work, (total, work)

@@ -43,6 +43,7 @@ pub mod error;
 pub mod host;
 pub mod model;
 pub mod query;
+pub mod stabilisation;
 
 pub use behaviour::*;
 pub use checkpoint::*;
@@ -52,6 +53,7 @@ pub use error::*;
 pub use host::*;
 pub use model::*;
 pub use query::*;
+pub use stabilisation::*;
 
 /// Major version of the library (the `x` of `x.y.z`).
 pub const NSPFEM_VERSION_MAJOR: u32 = 0;
