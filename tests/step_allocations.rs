@@ -90,7 +90,7 @@ fn scenario(name: &str) -> Scenario {
 #[test]
 fn a_prepared_step_allocates_nothing() {
     // The elastic block of `nspfem bench` in small: 40 × 40 nodes under
-    // gravity on a fixed base.
+    // gravity on a fixed base, plain and stabilised.
     let mut x = Vec::new();
     for j in 0..40 {
         for i in 0..40 {
@@ -123,9 +123,20 @@ fn a_prepared_step_allocates_nothing() {
         block.prescribe_velocity(j, 0, 0.0).unwrap();
         block.prescribe_velocity(j, 1, 0.0).unwrap();
     }
+    let mut stabilised = block.clone();
     let (a, b, r) = count(&mut block, 3, 100);
     println!("elastic block, {n} nodes, 100 steps: {a} allocations ({b} bytes), {r} repairs");
     assert_eq!((a, b), (0, 0), "the elastic block's steps allocate");
+    // The same block with the stabilised integration.
+    stabilised
+        .set_stabilisation(nspfem::solver::StabilisationOptions::stabilised(
+            0.6,
+            f64::INFINITY,
+        ))
+        .unwrap();
+    let (a, b, _) = count(&mut stabilised, 3, 100);
+    println!("stabilised elastic block, 100 steps: {a} allocations ({b} bytes)");
+    assert_eq!((a, b), (0, 0), "the stabilised block's steps allocate");
 
     let mut slope = scenario("examples/slope.toml").build().unwrap();
     let (a, b, r) = count(&mut slope, 3, 100);

@@ -206,10 +206,9 @@ pub(crate) struct Buffers {
     tri: Vec<TriangleTerm>,
     /// `F̄_j` per node.
     node_f: Vec<[f64; 4]>,
-    /// Node `j`'s part of the energy.
-    node_energy: Vec<f64>,
-    /// `Q_k G_ka` of the three vertices of each triangle.
-    tri_force: Vec<[[f64; 2]; 3]>,
+    /// `Q_k G_ka` of the three vertices of each triangle, and the
+    /// triangle's part of the energy.
+    tri_force: Vec<([[f64; 2]; 3], f64)>,
 }
 
 impl Buffers {
@@ -223,7 +222,6 @@ impl Buffers {
     /// their triangulation), so that the steps do not allocate.
     pub(crate) fn reserve(&mut self, n: usize) {
         self.node_f.resize(n, [0.0; 4]);
-        self.node_energy.resize(n, 0.0);
         let t = 2 * n + 8;
         self.tri.reserve(t.saturating_sub(self.tri.len()));
         self.reference
@@ -327,11 +325,9 @@ pub(crate) fn add_forces(
             TriangleTerm::default()
         };
     });
-    // 2: F̄_j and node j's part of the energy.
+    // 2: F̄_j per node.
     let terms = &buf.tri;
-    let node_f = &mut buf.node_f;
-    let node_energy = &mut buf.node_energy;
-    let one_node = |j: usize| -> ([f64; 4], f64) {
+    for_each(&mut buf.node_f, par, |j, fj| {
         let (mut s, mut w) = ([0.0; 4], 0.0);
         for &k in mesh.triangles_of(j) {
             let t = &terms[k as usize];
@@ -340,49 +336,35 @@ pub(crate) fn add_forces(
             }
             w += t.a;
         }
-        if w <= 0.0 {
-            return ([0.0; 4], 0.0);
-        }
-        let fbar = s.map(|v| v / w);
-        let mut e = 0.0;
-        for &k in mesh.triangles_of(j) {
-            let t = &terms[k as usize];
-            let d2: f64 = (0..4).map(|c| (t.f[c] - fbar[c]).powi(2)).sum();
-            e += t.a / 3.0 * d2;
-        }
-        (fbar, 0.5 * alpha * modulus[j] * e)
-    };
-    if par {
-        node_f
-            .par_iter_mut()
-            .zip(node_energy.par_iter_mut())
-            .enumerate()
-            .for_each(|(j, (fj, ej))| (*fj, *ej) = one_node(j));
-    } else {
-        for (j, (fj, ej)) in node_f.iter_mut().zip(node_energy.iter_mut()).enumerate() {
-            (*fj, *ej) = one_node(j);
-        }
-    }
-    // 3: per triangle, Q_k = α (a_k/3) Σ_{v∈k} μ_v (F_k − F̄_v) and its
-    // forces Q_k G_kv on the three vertices.
+        *fj = if w > 0.0 { s.map(|v| v / w) } else { [0.0; 4] };
+    });
+    // 3: per triangle, Q_k = α (a_k/3) Σ_{v∈k} μ_v (F_k − F̄_v), its forces
+    // Q_k G_kv on the three vertices and its part of the energy,
+    // Σ_{v∈k} ½ α μ_v (a_k/3) |F_k − F̄_v|².
     let node_f = &buf.node_f;
-    buf.tri_force.resize(tris.len(), [[0.0; 2]; 3]);
-    for_each(&mut buf.tri_force, par, |k, out| {
+    buf.tri_force.resize(tris.len(), ([[0.0; 2]; 3], 0.0));
+    for_each(&mut buf.tri_force, par, |k, (out, energy)| {
         let t = &terms[k];
         if t.a == 0.0 {
             *out = [[0.0; 2]; 3];
+            *energy = 0.0;
             return;
         }
         let tri = &tris[k];
         let g = &reference[k].g;
-        let mut q = [0.0; 4];
+        let (mut q, mut e) = ([0.0; 4], 0.0);
         for &v in tri {
             let (fv, mv) = (&node_f[v as usize], modulus[v as usize]);
+            let mut d2 = 0.0;
             for c in 0..4 {
-                q[c] += mv * (t.f[c] - fv[c]);
+                let d = t.f[c] - fv[c];
+                q[c] += mv * d;
+                d2 += d * d;
             }
+            e += mv * d2;
         }
         let w = alpha * t.a / 3.0;
+        *energy = 0.5 * w * e;
         for (o, gv) in out.iter_mut().zip(g) {
             // f_int gains Q_k G_kv (the stabilisation force is −Q_k G_kv).
             *o = [
@@ -397,12 +379,12 @@ pub(crate) fn add_forces(
         for &k in mesh.triangles_of(j) {
             let tri = &tris[k as usize];
             let local = usize::from(tri[1] as usize == j) + 2 * usize::from(tri[2] as usize == j);
-            let c = tri_force[k as usize][local];
+            let c = tri_force[k as usize].0[local];
             fj[0] += c[0];
             fj[1] += c[1];
         }
     });
-    buf.node_energy.iter().sum()
+    buf.tri_force.iter().map(|t| t.1).sum()
 }
 
 impl super::Model {
