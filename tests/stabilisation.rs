@@ -246,11 +246,21 @@ fn cantilever_matches_the_converged_deflection_and_period() {
 /// The sticking cylinder of `examples/rolling_stick.toml` (settled, then
 /// 2 s down the 60° incline, friction 0.9), stabilised with objective
 /// strain increments, or plain with the paper's small-strain increments.
-/// Returns I/(mR²) at 0 and 2 s, the mean rolling ratio ω R / v over the
-/// last 0.5 s (from the body's rotation angle and the centre's travel),
-/// and ω at 2 s.
-fn stick_cylinder(stabilise: bool) -> (f64, f64, f64, f64) {
-    let s = Scenario::load(Path::new("examples/rolling_stick.toml")).unwrap();
+/// Node spacing `h` (the example's: 0.2 m). Returns I/(mR²) at 0 and 2 s,
+/// the mean rolling ratio ω R / v over the last 0.5 s (from the body's
+/// rotation angle and the centre's travel), and the angle turned.
+fn stick_cylinder(stabilise: bool, h: f64) -> (f64, f64, f64, f64) {
+    let path = Path::new("examples/rolling_stick.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(
+        text.contains("spacing = 0.2 "),
+        "rolling_stick.toml has h = 0.2 m"
+    );
+    let s = Scenario::parse(
+        &text.replace("spacing = 0.2 ", &format!("spacing = {h} ")),
+        path,
+    )
+    .unwrap();
     let (mut m, _) = s.build_settled().unwrap();
     if stabilise {
         m.set_stabilisation(stabilised()).unwrap();
@@ -312,8 +322,9 @@ fn stick_cylinder(stabilise: bool) -> (f64, f64, f64, f64) {
 
 #[test]
 fn sticking_cylinder_keeps_its_inertia_and_rolls() {
-    let (i0, i2, ratio, _) = stick_cylinder(true);
-    let (i0_p, i2_p, ratio_p, _) = stick_cylinder(false);
+    let (i0, i2, ratio, _) = stick_cylinder(true, 0.2);
+    let (i0_p, i2_p, ratio_p, _) = stick_cylinder(false, 0.2);
+    let (i0_f, i2_f, ratio_f, _) = stick_cylinder(true, 0.1);
     // Physics the rigid values (I/(mR²) = 0.5, ωR/v = 1) leave out:
     // - the spinning cylinder stretches: a plane-strain disc at ω has
     //   u(r) = ρω²r (1+ν)(1−2ν)/(8E(1−ν)) ((3−2ν)R² − r²), so I grows by
@@ -340,8 +351,8 @@ fn sticking_cylinder_keeps_its_inertia_and_rolls() {
     println!(
         "sticking cylinder at 2 s: stabilised, objective strain: I/(mR²) {i0:.4} -> {i2:.4} \
          (elastic stretch: {i_expected:.4}), mean ωR/v over 1.5–2 s {ratio:.4}; plain: \
-         {i0_p:.4} -> {i2_p:.4}, {ratio_p:.4}; Carter's creep: ωR/v = {ratio_expected:.4} \
-         (a = {a:.3} m)"
+         {i0_p:.4} -> {i2_p:.4}, {ratio_p:.4}; stabilised at h = 0.1 m: {i0_f:.4} -> {i2_f:.4}, \
+         {ratio_f:.4}; Carter's creep: ωR/v = {ratio_expected:.4} (a = {a:.3} m)"
     );
     assert!(
         (i2 / i_expected - 1.0).abs() <= 0.01,
@@ -350,6 +361,17 @@ fn sticking_cylinder_keeps_its_inertia_and_rolls() {
     assert!(
         (ratio / ratio_expected - 1.0).abs() <= 0.02,
         "ωR/v {ratio} against {ratio_expected}"
+    );
+    // Halving h resolves the contact patch (a = 0.13 m): the rolling ratio
+    // converges to Carter's, and the stretch still holds.
+    assert!(
+        (ratio_f / ratio_expected - 1.0).abs() <= 0.01,
+        "h = 0.1 m: ωR/v {ratio_f} against {ratio_expected}"
+    );
+    let stretch_f = i0_f * (1.0 + stretch);
+    assert!(
+        (i2_f / stretch_f - 1.0).abs() <= 0.01,
+        "h = 0.1 m: I/(mR²) {i2_f} against {stretch_f}"
     );
     // The paper's small-strain increments strain a rotating body by
     // −Δθ²/2 per step: plain, the cylinder swells by more than 2 %.
