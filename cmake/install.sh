@@ -4,6 +4,12 @@
 #   cargo build --release --lib
 #   cmake/install.sh PREFIX [LIB_DIR]
 #
+# or, for libraries without what only the command line needs (progress bar,
+# PNG plots, argument parsing: the default `cli` feature),
+#
+#   cargo build --release --lib --no-default-features --target-dir target/lean
+#   cmake/install.sh PREFIX target/lean/release
+#
 # lays out
 #   PREFIX/lib/libnspfem.so.VERSION (the library, SONAME libnspfem.so.MAJOR),
 #     the links libnspfem.so.MAJOR -> libnspfem.so.VERSION (the name hosts

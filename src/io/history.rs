@@ -3,8 +3,10 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+#[cfg(feature = "cli")]
 use std::sync::OnceLock;
 
+#[cfg(feature = "cli")]
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
@@ -92,6 +94,7 @@ impl History {
 }
 
 /// Font files tried for plot text (Debian's fonts-dejavu-core first).
+#[cfg(feature = "cli")]
 const FONT_FILES: [&str; 3] = [
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
     "/usr/share/fonts/TTF/DejaVuSans.ttf",
@@ -99,6 +102,7 @@ const FONT_FILES: [&str; 3] = [
 ];
 
 /// Registers a system font for plotters once; `false` when none is found.
+#[cfg(feature = "cli")]
 pub fn font_available() -> bool {
     static OK: OnceLock<bool> = OnceLock::new();
     *OK.get_or_init(|| {
@@ -124,6 +128,7 @@ pub enum Mark {
 }
 
 /// Plots `y` against `x` into a PNG at `path`, with published values `marks`.
+#[cfg(feature = "cli")]
 pub fn plot_xy(
     path: &Path,
     title: &str,
@@ -259,6 +264,7 @@ pub fn plot_xy(
 /// `plot_<column>.png`; reference columns named `<c>_ref` are drawn with
 /// their column (as "analytic"), and `marks(column)` gives the published
 /// values to draw. Returns the files written.
+#[cfg(feature = "cli")]
 pub fn plot_history(
     h: &History,
     dir: &Path,
@@ -288,4 +294,39 @@ pub fn plot_history(
         out.push(path);
     }
     Ok(out)
+}
+
+/// What a build without the `cli` feature says instead of a plot.
+#[cfg(not(feature = "cli"))]
+pub(crate) fn no_plots(path: &Path) -> Error {
+    Error::Output {
+        path: path.into(),
+        what: "this nspfem was built without its `cli` feature (cargo's default), which draws \
+               the PNG plots"
+            .into(),
+    }
+}
+
+/// Without the `cli` feature: no plot (an error saying so).
+#[cfg(not(feature = "cli"))]
+pub fn plot_xy(
+    path: &Path,
+    _title: &str,
+    _x_label: &str,
+    _y_label: &str,
+    _series: &[(&str, &[(f64, f64)])],
+    _marks: &[Mark],
+) -> Result<()> {
+    Err(no_plots(path))
+}
+
+/// Without the `cli` feature: no plots (an error saying so).
+#[cfg(not(feature = "cli"))]
+pub fn plot_history(
+    _h: &History,
+    dir: &Path,
+    _units: &dyn Fn(&str) -> String,
+    _marks: &dyn Fn(&str) -> Vec<Mark>,
+) -> Result<Vec<PathBuf>> {
+    Err(no_plots(dir))
 }

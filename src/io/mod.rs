@@ -3,6 +3,7 @@
 
 pub mod history;
 pub mod nodes;
+mod progress;
 pub mod resources;
 pub mod run;
 pub mod scenario;

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use indicatif::{ProgressBar, ProgressStyle};
+use super::progress::Progress;
 use serde_json::{json, Map, Value};
 
 use super::history::{plot_history, History, Mark};
@@ -628,19 +628,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             vtk = VtkSeries::resume(out_dir, format, st.vtk_entries);
         }
     }
-    let bar = if opts.progress {
-        let b = ProgressBar::new((end * 1000.0).round() as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} t = {msg} ETA {eta}",
-            )
-            .expect("valid template"),
-        );
-        b.set_position((model.time() * 1000.0) as u64);
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = Progress::new(opts.progress, end, model.time());
     let checkpoint_path = out_dir.join(CHECKPOINT_FILE);
     let mut last_checkpoint = None;
     let wall = Instant::now();
@@ -705,13 +693,15 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             }
             if model.steps() % 20 == 0 {
                 let el = wall.elapsed().as_secs_f64().max(1e-9);
-                bar.set_position((model.time() * 1000.0) as u64);
-                bar.set_message(format!(
-                    "{:.4} s / {end} s, dt = {:.3e} s, {:.0} steps/s",
+                bar.update(
                     model.time(),
-                    model.dt(),
-                    (model.steps() - steps0) as f64 / el
-                ));
+                    format!(
+                        "{:.4} s / {end} s, dt = {:.3e} s, {:.0} steps/s",
+                        model.time(),
+                        model.dt(),
+                        (model.steps() - steps0) as f64 / el
+                    ),
+                );
             }
             if interrupted() {
                 save(&model, &history, &front_series, &vtk, &snapshots, k)?;

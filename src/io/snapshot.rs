@@ -3,15 +3,32 @@
 
 use std::path::Path;
 
+#[cfg(feature = "cli")]
 use plotters::prelude::*;
 
+#[cfg(feature = "cli")]
 use super::history::font_available;
-use crate::error::{Error, Result};
+#[cfg(feature = "cli")]
+use crate::error::Error;
+use crate::error::Result;
 use crate::solver::Model;
+
+/// Without the `cli` feature: no snapshot (an error saying so).
+#[cfg(not(feature = "cli"))]
+pub fn draw(
+    _m: &Model,
+    path: &Path,
+    _name: &str,
+    _field: fn(&Model, usize) -> f64,
+    _range: Option<[f64; 2]>,
+) -> Result<()> {
+    Err(super::history::no_plots(path))
+}
 
 /// Draws the kept triangles of `m` at their current positions, each filled
 /// with the colour of the mean of `field` over its three nodes (viridis, from
 /// the field's minimum to its 98th percentile), into `path`.
+#[cfg(feature = "cli")]
 pub fn draw(
     m: &Model,
     path: &Path,
