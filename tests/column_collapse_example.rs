@@ -37,7 +37,10 @@ fn column_collapse_runs_with_an_mfront_behaviour() {
         r.model.steps(),
         r.model.optimisations()
     );
-    assert!((r.model.time() - 0.5).abs() < 1e-9);
+    assert!(
+        (r.model.time() - s.time.end).abs() < 1e-9,
+        "the run reaches its end time"
+    );
     assert_eq!(total, r.summary["total_mass"].as_f64().unwrap());
     assert!(
         (total - 2000.0 * 1.0).abs() < 1e-9,
