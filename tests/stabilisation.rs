@@ -475,3 +475,38 @@ fn objective_strain_increments_ignore_a_rigid_rotation() {
         assert!(v[2].abs() <= 1e-13);
     }
 }
+
+/// A stabilised model's checkpoint keeps its reference positions and
+/// weights: the restored model steps on bit for bit like the original.
+#[test]
+fn stabilised_checkpoint_restarts_bit_for_bit() {
+    let h = 0.1;
+    let mut x = Vec::new();
+    for j in 0..6 {
+        for i in 0..8 {
+            x.push([i as f64 * h, j as f64 * h]);
+        }
+    }
+    let mut m = Model::new(x, h, None).unwrap();
+    elastic(&mut m, 1000.0, 1e5, 0.3);
+    m.set_stabilisation(stabilised()).unwrap();
+    m.set_gravity([0.0, -10.0]).unwrap();
+    m.add_rigid_body(RigidBody::fixed("floor", vec![[-1.0, 0.0], [2.0, 0.0]], 0.5).unwrap())
+        .unwrap();
+    for _ in 0..20 {
+        m.step().unwrap();
+    }
+    let bytes = m.to_checkpoint_bytes(&[]).unwrap();
+    let (mut r, _) = Model::from_checkpoint_bytes(&bytes, Path::new("memory")).unwrap();
+    assert_eq!(r.stabilisation_reference(), m.stabilisation_reference());
+    for _ in 0..20 {
+        m.step().unwrap();
+        r.step().unwrap();
+    }
+    assert!(m.stabilisation_energy() > 0.0);
+    assert_eq!(m.positions(), r.positions());
+    assert_eq!(
+        m.stabilisation_energy().to_bits(),
+        r.stabilisation_energy().to_bits()
+    );
+}

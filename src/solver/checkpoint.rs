@@ -281,6 +281,18 @@ impl Model {
         if let Some((what, l)) = lens.iter().find(|(_, l)| *l != n) {
             return Err(format!("{l} {what} for {n} nodes"));
         }
+        // The stabilisation's nodal state: one entry per node when it is
+        // on, none when it is off.
+        self.stabilisation.check().map_err(|e| e.to_string())?;
+        let m = if self.stabilisation.enabled() { n } else { 0 };
+        for (what, l) in [
+            ("stabilisation reference positions", self.x_ref.len()),
+            ("stabilisation weights", self.stab_weight.len()),
+        ] {
+            if l != m {
+                return Err(format!("{l} {what} for {m} (nodes of a stabilised model)"));
+            }
+        }
         for (j, &(g, i)) in self.node_group.iter().enumerate() {
             if g == super::NONE {
                 continue;
@@ -375,4 +387,40 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, e)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::material::builtin::builtin;
+    use crate::material::PropertyValue;
+    use crate::solver::{Model, StabilisationOptions};
+
+    /// A stabilised model whose reference positions do not match its
+    /// nodes (a checkpoint that decodes but does not fit) is refused.
+    #[test]
+    fn stabilisation_state_of_the_wrong_length_is_refused() {
+        let x: Vec<[f64; 2]> = (0..16).map(|k| [(k % 4) as f64, (k / 4) as f64]).collect();
+        let mut m = Model::new(x, 1.0, None).unwrap();
+        m.add_material(
+            "m",
+            builtin("elastic").unwrap(),
+            1000.0,
+            &(0..16).collect::<Vec<_>>(),
+            &[
+                ("YoungModulus".into(), PropertyValue::Uniform(1e6)),
+                ("PoissonRatio".into(), PropertyValue::Uniform(0.3)),
+            ],
+        )
+        .unwrap();
+        m.set_stabilisation(StabilisationOptions::stabilised(0.6, f64::INFINITY))
+            .unwrap();
+        assert_eq!(m.check_consistency(), Ok(()));
+        m.x_ref.pop();
+        let e = m.check_consistency().unwrap_err();
+        assert!(e.contains("stabilisation reference positions"), "{e}");
+        m.set_stabilisation(StabilisationOptions::plain()).unwrap();
+        m.stab_weight.push(1.0);
+        let e = m.check_consistency().unwrap_err();
+        assert!(e.contains("stabilisation weights"), "{e}");
+    }
 }

@@ -762,9 +762,6 @@ impl Model {
                     g.density(i as usize) * c * c / 3.0
                 });
             }
-            if self.stab_weight.len() != n {
-                self.stab_weight = vec![1.0; n];
-            }
             s.modulus.clear();
             s.modulus
                 .extend(s.shear.iter().zip(&self.stab_weight).map(|(m, w)| m * w));

@@ -396,8 +396,9 @@ impl super::Model {
         for g in &self.groups {
             for (i, &j) in g.nodes().iter().enumerate() {
                 // A node that belongs to no kept triangle (flying free)
-                // takes its reference with it.
-                let k = if self.mesh.is_isolated(j) {
+                // takes its reference with it (and keeps its weight).
+                let isolated = self.mesh.is_isolated(j);
+                let k = if isolated {
                     0.0
                 } else {
                     secant_ratio(g.stress(i), g.stress1(i), s.deps[j], s.shear[j])
@@ -411,7 +412,7 @@ impl super::Model {
                     s.stabilisation.reference_moved();
                 }
                 // The weight only falls (a rise would create energy).
-                if k < self.stab_weight[j] && !self.mesh.is_isolated(j) {
+                if k < self.stab_weight[j] && !isolated {
                     self.stab_weight[j] = k;
                     s.modulus[j] = s.shear[j] * k;
                 }
