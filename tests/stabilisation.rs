@@ -157,8 +157,8 @@ fn dropped_block_creates_no_energy_when_stabilised() {
         "the stresses gave {w_min} J/m they were not given"
     );
     // Plain NSPFEM: the block's spurious modes grow and the stresses give
-    // back far more than they were given (the energy they create
-    // shows as kinetic energy: 4,700 J/m at 2 s, from a 225 J/m drop).
+    // back far more than they were given (measured: 8,870 J/m, from a
+    // 225 J/m drop).
     assert!(
         !done_p || w_min_p < -100.0 || rise_p > 0.005,
         "plain NSPFEM: rise {rise_p}, least work {w_min_p}"

@@ -656,6 +656,16 @@ impl Mesh {
         debug_assert_eq!(out.len(), self.n_nodes);
         let one = |j: usize| -> [f64; 3] {
             let (nb, g) = self.patch(j);
+            if !midpoint {
+                let mut e = [0.0; 3];
+                for (&i, g) in nb.iter().zip(g) {
+                    let d = du[i as usize];
+                    e[0] += g[0] * d[0];
+                    e[1] += g[1] * d[1];
+                    e[2] += g[1] * d[0] + g[0] * d[1];
+                }
+                return e;
+            }
             // L = [[l00, l01], [l10, l11]], l_ab = ∂Δu_a/∂x_b.
             let mut l = [0.0; 4];
             for (&i, g) in nb.iter().zip(g) {
@@ -665,19 +675,17 @@ impl Mesh {
                 l[2] += g[0] * d[1];
                 l[3] += g[1] * d[1];
             }
-            if midpoint {
-                // (I + L/2)⁻¹ = adj / det.
-                let (a, b, c, d) = (1.0 + 0.5 * l[0], 0.5 * l[1], 0.5 * l[2], 1.0 + 0.5 * l[3]);
-                let det = a * d - b * c;
-                if det > 0.0 {
-                    let inv = [d / det, -b / det, -c / det, a / det];
-                    l = [
-                        l[0] * inv[0] + l[1] * inv[2],
-                        l[0] * inv[1] + l[1] * inv[3],
-                        l[2] * inv[0] + l[3] * inv[2],
-                        l[2] * inv[1] + l[3] * inv[3],
-                    ];
-                }
+            // (I + L/2)⁻¹ = adj / det.
+            let (a, b, c, d) = (1.0 + 0.5 * l[0], 0.5 * l[1], 0.5 * l[2], 1.0 + 0.5 * l[3]);
+            let det = a * d - b * c;
+            if det > 0.0 {
+                let inv = [d / det, -b / det, -c / det, a / det];
+                l = [
+                    l[0] * inv[0] + l[1] * inv[2],
+                    l[0] * inv[1] + l[1] * inv[3],
+                    l[2] * inv[0] + l[3] * inv[2],
+                    l[2] * inv[1] + l[3] * inv[3],
+                ];
             }
             [l[0], l[3], l[1] + l[2]]
         };
