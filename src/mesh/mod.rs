@@ -101,7 +101,16 @@ pub struct Mesh {
     /// lists copied, only areas and gradients recomputed).
     #[serde(skip)]
     topology_reused: bool,
+    /// Identity of the kept triangles and their node → triangle lists:
+    /// shared by the meshes whose topology is the same by reuse, fresh
+    /// (never seen before in this process) for every other rebuild; 0 (a
+    /// deserialised mesh) matches nothing.
+    #[serde(skip)]
+    topology_id: u64,
 }
+
+/// Source of [`Mesh::topology_id`] values.
+static NEXT_TOPOLOGY_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Mesh {
     /// Builds the mesh of `x` (one `[x, y]` per node, m) with node spacing
@@ -244,6 +253,11 @@ impl Mesh {
                 && p.delaunay == self.delaunay
         });
         if let (true, Some((p, _))) = (self.topology_reused, previous) {
+            self.topology_id = if p.topology_id == 0 {
+                NEXT_TOPOLOGY_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            } else {
+                p.topology_id
+            };
             self.node_tri_offsets.clone_from(&p.node_tri_offsets);
             self.node_tri.clone_from(&p.node_tri);
             self.boundary.clone_from(&p.boundary);
@@ -253,6 +267,7 @@ impl Mesh {
             self.update_b_tilde(x);
             return Ok(());
         }
+        self.topology_id = NEXT_TOPOLOGY_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.build_node_triangles();
         self.find_boundary();
         self.build_b_tilde(x);
@@ -615,6 +630,24 @@ impl Mesh {
     pub fn is_isolated(&self, j: usize) -> bool {
         self.node_tri_offsets[j] == self.node_tri_offsets[j + 1]
     }
+    /// Identity of the kept triangles and node → triangle lists: equal for
+    /// two meshes when both are the same triangles in the same order, the
+    /// one built from the other by topology reuse (0: unknown, after
+    /// deserialisation; it matches no cache).
+    pub(crate) fn topology_id(&self) -> u64 {
+        self.topology_id
+    }
+    /// Offsets of the node → kept triangle lists: node `j`'s triangles are
+    /// entries `o[j]..o[j + 1]` of the concatenation of the
+    /// [`Mesh::triangles_of`] lists.
+    pub(crate) fn node_triangle_offsets(&self) -> &[usize] {
+        &self.node_tri_offsets
+    }
+    /// Offsets of the patches: node `j`'s patch is entries
+    /// `o[j]..o[j + 1]` of the concatenated [`Mesh::patch`] lists.
+    pub(crate) fn patch_offsets(&self) -> &[usize] {
+        &self.patch_offsets
+    }
     /// Indices of the kept triangles around node `j`.
     pub fn triangles_of(&self, j: usize) -> &[u32] {
         &self.node_tri[self.node_tri_offsets[j]..self.node_tri_offsets[j + 1]]
@@ -846,7 +879,7 @@ fn fill_grads(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &[u32], grad: &mut [
 
 /// Runs `f(j, out_j)` for every node `j` in `lo..hi`, where `out_j` is node
 /// `j`'s CSR range of `out` (which starts at `offsets[lo]`), in parallel.
-fn split_fill<T: Send, F: Fn(usize, &mut [T]) + Sync>(
+pub(crate) fn split_fill<T: Send, F: Fn(usize, &mut [T]) + Sync>(
     offsets: &[usize],
     lo: usize,
     hi: usize,
