@@ -250,14 +250,25 @@ fn cantilever_matches_the_converged_deflection_and_period() {
 /// the mean rolling ratio ω R / v over the last 0.5 s (from the body's
 /// rotation angle and the centre's travel), and the angle turned.
 fn stick_cylinder(stabilise: bool, h: f64) -> (f64, f64, f64, f64) {
+    stick_cylinder_of(stabilise, h, 4.2e6)
+}
+
+/// [`stick_cylinder`] with the cylinder's Young's modulus `young` (Pa; the
+/// example's: 4.2 MPa).
+fn stick_cylinder_of(stabilise: bool, h: f64, young: f64) -> (f64, f64, f64, f64) {
     let path = Path::new("examples/rolling_stick.toml");
     let text = std::fs::read_to_string(path).unwrap();
     assert!(
-        text.contains("spacing = 0.2 "),
-        "rolling_stick.toml has h = 0.2 m"
+        text.contains("spacing = 0.2 ") && text.contains("YoungModulus = 4.2e6,"),
+        "rolling_stick.toml has h = 0.2 m and E = 4.2 MPa"
     );
     let s = Scenario::parse(
-        &text.replace("spacing = 0.2 ", &format!("spacing = {h} ")),
+        &text
+            .replace("spacing = 0.2 ", &format!("spacing = {h} "))
+            .replace(
+                "YoungModulus = 4.2e6,",
+                &format!("YoungModulus = {young:e},"),
+            ),
         path,
     )
     .unwrap();
@@ -376,6 +387,25 @@ fn sticking_cylinder_keeps_its_inertia_and_rolls() {
     // The paper's small-strain increments strain a rotating body by
     // −Δθ²/2 per step: plain, the cylinder swells by more than 2 %.
     assert!(i2_p / i_expected - 1.0 > 0.02, "plain I/(mR²) {i2_p}");
+}
+
+/// The same cylinder 100 times stiffer (E = 420 MPa), whose stretch
+/// (0.01 %) and Carter creep (ωR/v = 0.997) are below the bounds of a
+/// rigid rolling cylinder: I/(mR²) stays within 1 % of 0.5. Its rolling
+/// ratio is not asserted: it slips at the contact, ωR/v ≈ 0.94 with either
+/// integration (printed), a defect of the node-to-segment contact with a
+/// contact patch narrower than one node spacing, not of the integration.
+#[test]
+fn stiff_sticking_cylinder_keeps_its_inertia() {
+    let (i0, i2, ratio, _) = stick_cylinder_of(true, 0.2, 4.2e8);
+    let (i0_p, i2_p, ratio_p, _) = stick_cylinder_of(false, 0.2, 4.2e8);
+    println!(
+        "stiff sticking cylinder (E = 420 MPa) at 2 s: stabilised, objective strain: \
+         I/(mR²) {i0:.4} -> {i2:.4}, mean ωR/v over 1.5–2 s {ratio:.4}; plain: {i0_p:.4} -> \
+         {i2_p:.4}, {ratio_p:.4}"
+    );
+    assert!((i2 / 0.5 - 1.0).abs() <= 0.01, "I/(mR²) {i2}");
+    assert!((i2 / i0 - 1.0).abs() <= 1e-3, "I/(mR²) {i0} -> {i2}");
 }
 
 /// Patch test of the dynamic step with stabilisation: every node starts on

@@ -41,7 +41,10 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 
 /// The checkpoint format this nspfem writes and reads.
 /// Version 2: the end-of-step scratch of a material group is not saved.
-pub const FORMAT_VERSION: u32 = 3;
+/// Version 3: the stabilisation's reference positions and weights.
+/// Version 4: the stabilisation energy is not saved (it is computed when
+/// asked).
+pub const FORMAT_VERSION: u32 = 4;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

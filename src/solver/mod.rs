@@ -110,8 +110,8 @@ struct Scratch {
     /// The shear modulus times the node's stabilisation weight (Pa).
     modulus: Vec<f64>,
     stabilisation: stabilisation::Buffers,
-    /// Stabilisation energy at the end of the step being computed.
-    stabilisation_energy: f64,
+    /// Whether the step's stabilisation terms were the previous step's.
+    stab_unchanged: bool,
 }
 
 /// A host's function called after every step of [`Model::advance_to`] and
@@ -179,8 +179,12 @@ pub struct Model {
     /// Stabilisation weight per node, in [0, 1]: the least secant ratio
     /// the node has seen (empty when it is off).
     stab_weight: Vec<f64>,
-    /// Stabilisation energy of the current state, J/m.
-    stabilisation_energy: f64,
+    /// Whether the last step left the stabilisation's reference positions
+    /// and weights as they were.
+    stab_reference_kept: bool,
+    /// Consecutive steps whose stabilisation terms (triangles, reference,
+    /// moduli) were those of the step before.
+    stab_steady_steps: u32,
     /// Not saved in checkpoints: the host sets it again.
     #[serde(skip)]
     hook: Hook,
@@ -288,7 +292,8 @@ impl Model {
             stabilisation: StabilisationOptions::default(),
             x_ref: Vec::new(),
             stab_weight: Vec::new(),
-            stabilisation_energy: 0.0,
+            stab_reference_kept: false,
+            stab_steady_steps: 0,
             hook: Hook::default(),
         })
     }
@@ -615,18 +620,45 @@ impl Model {
         } else {
             self.x_ref = Vec::new();
             self.stab_weight = Vec::new();
-            self.stabilisation_energy = 0.0;
         }
         self.stabilisation = o;
         self.scratch.stabilisation.reference_moved();
+        self.stab_reference_kept = false;
+        self.stab_steady_steps = 0;
         self.prepared = false;
         Ok(())
     }
 
     /// Energy stored in the stabilisation, J per metre of thickness (0 for
-    /// plain NSPFEM).
+    /// plain NSPFEM): the energy of the current positions against the
+    /// current reference (after the last step's plastic part was
+    /// forgotten). Computed when asked (the step does not need it), at
+    /// about the cost of a step's stabilisation forces.
     pub fn stabilisation_energy(&self) -> f64 {
-        self.stabilisation_energy
+        let n = self.x.len();
+        if !self.stabilisation.enabled()
+            || self.x_ref.len() != n
+            || self.mesh.n_nodes() != n
+            || self.mesh.triangles().is_empty()
+        {
+            return 0.0;
+        }
+        let s = &self.scratch;
+        let modulus: std::borrow::Cow<'_, [f64]> = if self.prepared && s.modulus.len() == n {
+            (&s.modulus[..]).into()
+        } else {
+            (0..n)
+                .map(|j| self.shear_modulus_of(j) * self.stab_weight[j])
+                .collect::<Vec<f64>>()
+                .into()
+        };
+        stabilisation::energy(&stabilisation::Evaluation {
+            alpha: self.stabilisation.alpha,
+            mesh: &self.mesh,
+            x: &self.x,
+            x_ref: &self.x_ref,
+            modulus: &modulus,
+        })
     }
 
     /// Reference positions of the stabilisation (empty when it is off), m.
@@ -675,15 +707,14 @@ impl Model {
         let mut f = std::mem::take(&mut self.scratch.f_int);
         self.mesh.internal_forces(&self.scratch.stress, &mut f);
         if self.stabilisation.enabled() {
-            self.stabilisation_energy = stabilisation::add_forces(
-                self.stabilisation.alpha,
-                &self.mesh,
-                &self.x,
-                &self.x_ref,
-                &self.scratch.modulus,
-                &mut self.scratch.stabilisation,
-                &mut f,
-            );
+            let e = stabilisation::Evaluation {
+                alpha: self.stabilisation.alpha,
+                mesh: &self.mesh,
+                x: &self.x,
+                x_ref: &self.x_ref,
+                modulus: &self.scratch.modulus,
+            };
+            stabilisation::add_forces(&e, &mut self.scratch.stabilisation, &mut f, None, false);
         }
         self.accelerations(&f, &mut a);
         if let Some(j) = a
@@ -734,6 +765,18 @@ impl Model {
         result
     }
 
+    /// The shear modulus of node `j` for the stabilisation, Pa: its
+    /// material's, or for a behaviour without elastic properties the
+    /// shear modulus of a solid with ν = 1/4 and the same P-wave modulus.
+    fn shear_modulus_of(&self, j: usize) -> f64 {
+        let (g, i) = self.node_group[j];
+        let g = &self.groups[g as usize];
+        g.shear_modulus(i as usize).unwrap_or_else(|| {
+            let c = g.wave_speed().0;
+            g.density(i as usize) * c * c / 3.0
+        })
+    }
+
     /// Sizes the scratch buffers of a step for the model's nodes.
     fn size_scratch(&mut self) {
         let n = self.x.len();
@@ -751,20 +794,15 @@ impl Model {
         s.deps.resize(n, [0.0; 3]);
         s.stress.resize(n, [0.0; 3]);
         if self.stabilisation.enabled() {
-            s.shear.resize(n, 0.0);
-            for (j, m) in s.shear.iter_mut().enumerate() {
-                let (g, i) = self.node_group[j];
-                let g = &self.groups[g as usize];
-                *m = g.shear_modulus(i as usize).unwrap_or_else(|| {
-                    // No elastic properties: the shear modulus of a
-                    // solid with ν = 1/4 and the same P-wave modulus.
-                    let c = g.wave_speed().0;
-                    g.density(i as usize) * c * c / 3.0
-                });
-            }
+            let mut shear = std::mem::take(&mut s.shear);
+            shear.clear();
+            shear.extend((0..n).map(|j| self.shear_modulus_of(j)));
+            let s = &mut self.scratch;
+            s.shear = shear;
             s.modulus.clear();
             s.modulus
                 .extend(s.shear.iter().zip(&self.stab_weight).map(|(m, w)| m * w));
+            s.stabilisation.reference_moved();
             s.stabilisation.reserve(n);
         }
     }
@@ -1041,16 +1079,24 @@ impl Model {
         let mut f = std::mem::take(&mut self.scratch.f_int);
         self.mesh_next.internal_forces(&self.scratch.stress, &mut f);
         if self.stabilisation.enabled() {
+            // The terms can be the previous step's only on the same
+            // triangles with the same reference and moduli; the assembled
+            // operator after enough such steps (a count of the model's
+            // state, so that a restart repeats the choice).
             let s = &mut self.scratch;
-            s.stabilisation_energy = stabilisation::add_forces(
-                self.stabilisation.alpha,
-                &self.mesh_next,
-                &s.x,
-                &self.x_ref,
-                &s.modulus,
-                &mut s.stabilisation,
-                &mut f,
-            );
+            let previous = (self.mesh_next.topology_reused() && self.stab_reference_kept)
+                .then(|| self.mesh.triangle_areas());
+            let assembled =
+                previous.is_some() && self.stab_steady_steps >= stabilisation::STEADY_STEPS;
+            let e = stabilisation::Evaluation {
+                alpha: self.stabilisation.alpha,
+                mesh: &self.mesh_next,
+                x: &s.x,
+                x_ref: &self.x_ref,
+                modulus: &s.modulus,
+            };
+            s.stab_unchanged =
+                stabilisation::add_forces(&e, &mut s.stabilisation, &mut f, previous, assembled);
         }
         let t5 = Instant::now();
         self.times.internal_force += t5 - t4;
@@ -1121,7 +1167,11 @@ impl Model {
             .map(|g| g.increment_work(self.mesh_next.smoothing_areas()))
             .sum::<f64>();
         if self.stabilisation.enabled() {
-            self.stabilisation_energy = self.scratch.stabilisation_energy;
+            self.stab_steady_steps = if self.scratch.stab_unchanged {
+                self.stab_steady_steps.saturating_add(1)
+            } else {
+                0
+            };
             self.update_stabilisation_reference(dt);
         }
         for g in &mut self.groups {
@@ -1416,7 +1466,7 @@ impl Model {
     pub fn total_energy(&self) -> f64 {
         self.kinetic_energy()
             + self.internal_work
-            + self.stabilisation_energy
+            + self.stabilisation_energy()
             + self.gravity_potential()
     }
 

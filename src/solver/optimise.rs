@@ -334,7 +334,7 @@ impl Model {
             // The stabilisation forgets: its reference is the optimised mesh.
             self.x_ref.clone_from(&self.x);
             self.scratch.stabilisation.reference_moved();
-            self.stabilisation_energy = 0.0;
+            self.stab_reference_kept = false;
         }
         self.optimisations += 1;
         self.dt = self.cfl_dt(&self.mesh);
