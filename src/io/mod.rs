@@ -1,6 +1,8 @@
 //! Input and output: scenario files (TOML), node sets (generator, gmsh),
-//! VTK series, `history.csv`, PNG plots and `summary.json`.
+//! VTK series, `history.csv`, PNG plots and `summary.json` (with the
+//! connected deposit of a flow).
 
+pub mod deposit;
 pub mod history;
 pub mod nodes;
 mod progress;

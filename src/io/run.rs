@@ -363,6 +363,23 @@ fn copy_frames(ck: &Path, out_dir: &Path, entries: &[(f64, String)]) -> Result<(
     Ok(())
 }
 
+/// The final connected deposit's figures (see [`super::deposit`]).
+fn deposit_figures(
+    figures: &mut serde_json::Map<String, serde_json::Value>,
+    d: &super::deposit::Deposit,
+) {
+    figures.insert("deposit_front_x".into(), json!(d.front_x));
+    figures.insert(
+        "detached_mass_fraction".into(),
+        json!(d.detached_mass_fraction),
+    );
+    figures.insert("bodies".into(), json!(d.bodies));
+    figures.insert(
+        "deposit_rule".into(),
+        json!("deposit = the largest body by mass of nodes joined by kept triangles; runout = its headmost node (`runout`, `front_x`: the headmost node of all)"),
+    );
+}
+
 /// Position and speed of the headmost node (largest x), m and m/s.
 pub fn front(m: &Model) -> (f64, f64) {
     let x = m.positions();
@@ -816,6 +833,9 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         figures.insert("peak_front_velocity_time".into(), json!(tv));
         figures.insert("peak_kinetic_energy".into(), json!(pk));
         figures.insert("peak_kinetic_energy_time".into(), json!(tk));
+        let d = super::deposit::deposit(&model);
+        figures.insert("deposit_runout".into(), json!(d.front_x - toe_x));
+        deposit_figures(&mut figures, &d);
     }
     if let Some(AnalysisSpec::Collapse {}) = &s.analysis {
         let x0_max = x0.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
@@ -835,6 +855,10 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         figures.insert("final_front_x".into(), json!(x1_max));
         figures.insert("initial_height".into(), json!(h0));
         figures.insert("final_height".into(), json!(h1));
+        let d = super::deposit::deposit(&model);
+        figures.insert("deposit_runout".into(), json!(d.front_x - x0_max));
+        figures.insert("deposit_height".into(), json!(d.top_y));
+        deposit_figures(&mut figures, &d);
     }
     if let Some(AnalysisSpec::Pullout {
         su,
