@@ -894,6 +894,18 @@ pub(crate) fn relax(x_ref: &mut [[f64; 2]], x: &[[f64; 2]], beta: f64) {
 mod tests {
     use super::*;
 
+    /// A deterministic sequence of numbers in [−0.5, 0.5) (a linear
+    /// congruential generator) from `seed`.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// A jittered grid of `n × n` nodes at spacing `h`.
     fn cloud(n: usize, h: f64) -> Vec<[f64; 2]> {
         let mut s: u64 = 0x2545_f491_4f6c_dd1d;
@@ -998,13 +1010,7 @@ mod tests {
     fn cached_and_assembled_evaluations_are_the_direct_sum() {
         let h = 0.1;
         let x_ref = cloud(60, h);
-        let mut s: u64 = 7;
-        let mut r = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut r = uniform(7);
         let mut x: Vec<[f64; 2]> = x_ref
             .iter()
             .map(|p| [p[0] + 0.05 * h * r(), p[1] + 0.05 * h * r()])
@@ -1112,13 +1118,7 @@ mod tests {
     fn forces_are_the_gradient_of_the_energy() {
         let h = 0.1;
         let x_ref = cloud(8, h);
-        let mut s: u64 = 99;
-        let mut r = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut r = uniform(99);
         let x: Vec<[f64; 2]> = x_ref
             .iter()
             .map(|p| [p[0] + 0.05 * h * r(), p[1] + 0.05 * h * r()])
