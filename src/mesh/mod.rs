@@ -83,6 +83,10 @@ pub struct Mesh {
     /// `i` whose neighbour is `j`; lets the internal force be gathered per node.
     /// (`u32`: the entries are at most 2^32, see `build_b_tilde`.)
     patch_transpose: Vec<u32>,
+    /// Per chunk of [`Mesh::alpha_filter`]: where its kept triangles start,
+    /// its smallest altitude and that triangle (scratch).
+    #[serde(skip)]
+    filter_chunks: Vec<(usize, f64, usize)>,
     /// Smallest altitude of the kept triangles, m.
     h_min: f64,
     /// The kept triangle with the smallest altitude.
@@ -166,6 +170,9 @@ impl Mesh {
         self.n_nodes = x.len();
         self.spacing = spacing;
         self.alpha = alpha;
+        // The topology these buffers hold (unknown from here until this
+        // rebuild completes).
+        let held = std::mem::take(&mut self.topology_id);
         let t0 = std::time::Instant::now();
         let had_edge = |a: u32, b: u32| -> bool {
             let prev = previous.expect("only called with a previous mesh").0;
@@ -206,6 +213,7 @@ impl Mesh {
                 let (frame, inner) =
                     repair::Kinetic::frame_for(b, (0.25 * size).max(10.0 * reach), 3.0 * reach);
                 let k = &mut self.kinetic;
+                k.invalidate();
                 k.n = x.len();
                 k.frame = frame;
                 k.inner = inner;
@@ -226,6 +234,7 @@ impl Mesh {
             self.flips = 0;
             if let Some((tol, had_edge)) = keep {
                 let k = &mut self.kinetic;
+                k.invalidate();
                 k.n = x.len();
                 k.tris.clone_from(&self.delaunay);
                 if k.link() {
@@ -258,12 +267,15 @@ impl Mesh {
             } else {
                 p.topology_id
             };
-            self.node_tri_offsets.clone_from(&p.node_tri_offsets);
-            self.node_tri.clone_from(&p.node_tri);
-            self.boundary.clone_from(&p.boundary);
-            self.patch_offsets.clone_from(&p.patch_offsets);
-            self.patch_nodes.clone_from(&p.patch_nodes);
-            self.patch_transpose.clone_from(&p.patch_transpose);
+            // A solver's spare mesh often holds that topology already.
+            if held == 0 || held != p.topology_id {
+                self.node_tri_offsets.clone_from(&p.node_tri_offsets);
+                self.node_tri.clone_from(&p.node_tri);
+                self.boundary.clone_from(&p.boundary);
+                self.patch_offsets.clone_from(&p.patch_offsets);
+                self.patch_nodes.clone_from(&p.patch_nodes);
+                self.patch_transpose.clone_from(&p.patch_transpose);
+            }
             self.update_b_tilde(x);
             return Ok(());
         }
@@ -278,31 +290,18 @@ impl Mesh {
     /// in place (the topology of the previous mesh).
     fn update_b_tilde(&mut self, x: &[[f64; 2]]) {
         let n = self.n_nodes;
-        let areas = &self.triangle_area;
-        let off = &self.node_tri_offsets;
-        let nt = &self.node_tri;
-        let area = |j: usize| smoothing_area_of(&nt[off[j]..off[j + 1]], areas);
         self.smoothing_area.resize(n, 0.0);
-        if n >= PAR_MIN {
-            self.smoothing_area
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(j, a)| *a = area(j));
-        } else {
-            for (j, a) in self.smoothing_area.iter_mut().enumerate() {
-                *a = area(j);
-            }
-        }
         self.patch_grad.resize(self.patch_nodes.len(), [0.0; 2]);
-        let ctx = FillCtx {
+        let ctx = GradCtx {
             x,
             tris: &self.triangles,
-            off,
-            nt,
-            smoothing_area: &self.smoothing_area,
+            areas: &self.triangle_area,
+            off: &self.node_tri_offsets,
+            nt: &self.node_tri,
             patch_offsets: &self.patch_offsets,
+            patch_nodes: &self.patch_nodes,
         };
-        fill_grads(&ctx, 0, n, &self.patch_nodes, &mut self.patch_grad);
+        fill_grads(&ctx, 0, n, &mut self.smoothing_area, &mut self.patch_grad);
     }
 
     /// [`Mesh::rebuild`], returning the wall time of the triangulation and of
@@ -324,38 +323,75 @@ impl Mesh {
     }
 
     /// Alpha-shape filter: keeps the Delaunay triangles whose circumradius is
-    /// below `α·h` and whose area is above [`MIN_TRIANGLE_AREA`].
+    /// below `α·h` and whose area is above [`MIN_TRIANGLE_AREA`], in their
+    /// order, with their areas and the smallest altitude (the first such
+    /// triangle on ties). Per chunk of [`FILTER_CHUNK`] triangles in
+    /// parallel: the filter and a count, then (at the counts' running sums)
+    /// the kept triangles, their areas and the chunk's smallest altitude.
     fn alpha_filter(&mut self, x: &[[f64; 2]]) {
         let r_max = self.alpha * self.spacing;
         let tris = &self.delaunay;
+        let nc = tris.len().div_ceil(FILTER_CHUNK);
         self.delaunay_keep.resize(tris.len(), false);
+        self.filter_chunks.clear();
+        self.filter_chunks.resize(nc + 1, (0, f64::INFINITY, 0));
         let keep_one = |t: &[u32; 3]| {
             let (area, r) = area_circumradius(x, t);
             area > MIN_TRIANGLE_AREA && r < r_max
         };
+        let count = |(keep, t): (&mut [bool], &[[u32; 3]]), c: &mut (usize, f64, usize)| {
+            let mut kept = 0;
+            for (k, t) in keep.iter_mut().zip(t) {
+                *k = keep_one(t);
+                kept += usize::from(*k);
+            }
+            c.0 = kept;
+        };
+        let chunks = &mut self.filter_chunks[..nc];
         if tris.len() >= PAR_MIN {
             self.delaunay_keep
-                .par_iter_mut()
-                .zip(tris.par_iter())
-                .for_each(|(k, t)| *k = keep_one(t));
+                .par_chunks_mut(FILTER_CHUNK)
+                .zip(tris.par_chunks(FILTER_CHUNK))
+                .zip(chunks.par_iter_mut())
+                .for_each(|(kt, c)| count(kt, c));
         } else {
-            for (k, t) in self.delaunay_keep.iter_mut().zip(tris) {
-                *k = keep_one(t);
-            }
+            self.delaunay_keep
+                .chunks_mut(FILTER_CHUNK)
+                .zip(tris.chunks(FILTER_CHUNK))
+                .zip(chunks.iter_mut())
+                .for_each(|(kt, c)| count(kt, c));
         }
-        self.triangles.clear();
-        self.triangle_area.clear();
+        // Running sums: chunk c's kept triangles start at `filter_chunks[c].0`
+        // (and `filter_chunks[nc].0` is their number).
+        let mut total = 0;
+        for c in self.filter_chunks.iter_mut() {
+            let kept = c.0;
+            c.0 = total;
+            total += kept;
+        }
+        let kept = total;
+        self.triangles.resize(kept, [0; 3]);
+        self.triangle_area.resize(kept, 0.0);
+        let ctx = CompactCtx {
+            x,
+            tris,
+            keep: &self.delaunay_keep,
+        };
+        compact(
+            &ctx,
+            0,
+            nc,
+            &mut self.filter_chunks[..nc],
+            &mut self.triangles,
+            &mut self.triangle_area,
+        );
+        // The first smallest altitude over the chunks in order, as one pass
+        // over the triangles finds it.
         self.h_min = f64::INFINITY;
-        for (t, &k) in tris.iter().zip(&self.delaunay_keep) {
-            if k {
-                let a = signed_area(x, t);
-                self.triangles.push(*t);
-                self.triangle_area.push(a);
-                let hm = 2.0 * a / longest_edge(x, t);
-                if hm < self.h_min {
-                    self.h_min = hm;
-                    self.h_min_triangle = self.triangles.len() - 1;
-                }
+        for c in &self.filter_chunks[..nc] {
+            if c.1 < self.h_min {
+                self.h_min = c.1;
+                self.h_min_triangle = c.2;
             }
         }
     }
@@ -804,7 +840,8 @@ fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: 
         pn[0] = j as u32;
         let mut used = 1;
         // Each vertex's slot: where it already is, or the next free one.
-        add_gradients(c, j, &mut grad[r], |v| {
+        let around = (c.x, c.tris, &c.nt[c.off[j]..c.off[j + 1]]);
+        add_gradients(around, c.smoothing_area[j], &mut grad[r], |v| {
             match pn[..used].iter().position(|&w| w == v) {
                 Some(s) => s,
                 None => {
@@ -829,16 +866,16 @@ fn smoothing_area_of(around: &[u32], areas: &[f64]) -> f64 {
 /// vertex order, at the slot `slot(vertex)` names: the one sum that a
 /// full rebuild and a rebuild on the previous topology both compute.
 fn add_gradients(
-    c: &FillCtx<'_>,
-    j: usize,
+    (x, tris, around): (&[[f64; 2]], &[[u32; 3]], &[u32]),
+    smoothing_area: f64,
     pg: &mut [[f64; 2]],
     mut slot: impl FnMut(u32) -> usize,
 ) {
     pg.iter_mut().for_each(|g| *g = [0.0; 2]);
-    let inv = 1.0 / c.smoothing_area[j];
-    for &k in &c.nt[c.off[j]..c.off[j + 1]] {
-        let t = &c.tris[k as usize];
-        let p = [c.x[t[0] as usize], c.x[t[1] as usize], c.x[t[2] as usize]];
+    let inv = 1.0 / smoothing_area;
+    for &k in around {
+        let t = &tris[k as usize];
+        let p = [x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]];
         // (A_k/3) B_k entries: b_i = (y_{i+1} - y_{i+2})/6, c_i = (x_{i+2} - x_{i+1})/6.
         for a in 0..3 {
             let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
@@ -849,31 +886,58 @@ fn add_gradients(
     }
 }
 
-/// [`fill_patches`] for patches whose nodes are known (`nodes`, the whole
-/// CSR array): only the gradients of nodes `lo..hi` into `grad` (which
-/// starts at `patch_offsets[lo]`).
-fn fill_grads(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &[u32], grad: &mut [[f64; 2]]) {
+/// What [`fill_grads`] reads.
+struct GradCtx<'a> {
+    x: &'a [[f64; 2]],
+    tris: &'a [[u32; 3]],
+    areas: &'a [f64],
+    off: &'a [usize],
+    nt: &'a [u32],
+    patch_offsets: &'a [usize],
+    patch_nodes: &'a [u32],
+}
+
+/// [`fill_patches`] for patches whose nodes are known: only the smoothing
+/// areas of nodes `lo..hi` into `area` (which starts at node `lo`) and
+/// their gradients into `grad` (which starts at `patch_offsets[lo]`), in one
+/// pass over each node's triangles.
+fn fill_grads(c: &GradCtx<'_>, lo: usize, hi: usize, area: &mut [f64], grad: &mut [[f64; 2]]) {
     if hi - lo > 1024 {
         let mid = lo + (hi - lo) / 2;
         let (g1, g2) = grad.split_at_mut(c.patch_offsets[mid] - c.patch_offsets[lo]);
+        let (s1, s2) = area.split_at_mut(mid - lo);
         rayon::join(
-            || fill_grads(c, lo, mid, nodes, g1),
-            || fill_grads(c, mid, hi, nodes, g2),
+            || fill_grads(c, lo, mid, s1, g1),
+            || fill_grads(c, mid, hi, s2, g2),
         );
         return;
     }
     let base = c.patch_offsets[lo];
     for j in lo..hi {
-        let (a, b) = (c.patch_offsets[j], c.patch_offsets[j + 1]);
-        if a == b {
+        let around = &c.nt[c.off[j]..c.off[j + 1]];
+        let a = smoothing_area_of(around, c.areas);
+        area[j - lo] = a;
+        let (p0, p1) = (c.patch_offsets[j], c.patch_offsets[j + 1]);
+        if p0 == p1 {
             continue;
         }
-        let pn = &nodes[a..b];
-        add_gradients(c, j, &mut grad[a - base..b - base], |v| {
-            pn.iter()
-                .position(|&w| w == v)
-                .expect("the patch holds every vertex of its triangles")
-        });
+        let pn = &c.patch_nodes[p0..p1];
+        // The node itself is the first entry of its patch.
+        let j32 = j as u32;
+        add_gradients(
+            (c.x, c.tris, around),
+            a,
+            &mut grad[p0 - base..p1 - base],
+            |v| {
+                if v == j32 {
+                    0
+                } else {
+                    pn.iter()
+                        .position(|&w| w == v)
+                        .expect("the patch holds every vertex of its triangles")
+                }
+            },
+        );
     }
 }
 
@@ -899,6 +963,61 @@ pub(crate) fn split_fill<T: Send, F: Fn(usize, &mut [T]) + Sync>(
     for j in lo..hi {
         f(j, &mut out[offsets[j] - base..offsets[j + 1] - base]);
     }
+}
+
+/// Triangles per chunk of [`Mesh::alpha_filter`].
+const FILTER_CHUNK: usize = 4096;
+
+/// What [`compact`] reads.
+struct CompactCtx<'a> {
+    x: &'a [[f64; 2]],
+    tris: &'a [[u32; 3]],
+    keep: &'a [bool],
+}
+
+/// The kept triangles of chunks `lo..hi` (`chunks[c].0`: where chunk `c`'s
+/// first one goes, relative to `chunks[0].0`, the start of `out`) with their
+/// areas; sets each chunk's smallest altitude and the (global) index of the
+/// first kept triangle that has it in `chunks[c].1` and `.2`.
+fn compact(
+    c: &CompactCtx<'_>,
+    lo: usize,
+    hi: usize,
+    chunks: &mut [(usize, f64, usize)],
+    out: &mut [[u32; 3]],
+    area: &mut [f64],
+) {
+    if hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        let cut = chunks[mid - lo].0 - chunks[0].0;
+        let (c1, c2) = chunks.split_at_mut(mid - lo);
+        let (o1, o2) = out.split_at_mut(cut);
+        let (a1, a2) = area.split_at_mut(cut);
+        rayon::join(
+            || compact(c, lo, mid, c1, o1, a1),
+            || compact(c, mid, hi, c2, o2, a2),
+        );
+        return;
+    }
+    if hi == lo {
+        return;
+    }
+    let start = chunks[0].0;
+    let r = lo * FILTER_CHUNK..((lo + 1) * FILTER_CHUNK).min(c.tris.len());
+    let (mut h_min, mut at, mut w) = (f64::INFINITY, 0, 0);
+    for (t, _) in c.tris[r.clone()].iter().zip(&c.keep[r]).filter(|(_, &k)| k) {
+        out[w] = *t;
+        let a = signed_area(c.x, t);
+        area[w] = a;
+        let hm = 2.0 * a / longest_edge(c.x, t);
+        if hm < h_min {
+            h_min = hm;
+            at = start + w;
+        }
+        w += 1;
+    }
+    chunks[0].1 = h_min;
+    chunks[0].2 = at;
 }
 
 fn next_after(t: &[u32; 3], v: u32) -> u32 {

@@ -43,6 +43,8 @@
 //! (against CGAL) on moving near-degenerate clouds, and the tests below on
 //! the whole triangulation, frame included, with a tolerance of zero.
 
+use rayon::prelude::*;
+
 use super::triangulation::{incircle, orient};
 
 /// No neighbour (an edge of the frame).
@@ -52,6 +54,21 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// angle sum of [`Kinetic::margin`] is accurate to about `20 ε ≈ 2e-15` rad,
 /// so a smaller tolerance would decide on rounding; it counts as zero.
 pub(crate) const HYSTERESIS_RESOLUTION: f64 = 1e-12;
+
+/// [`Kinetic::repair`]'s marks of a triangle: bit `k` (of `START`), its
+/// edge opposite vertex `k` starts on the stack; bit `3 + k` (of `FLIP`),
+/// that edge was to be flipped before any flip; `DIRTY`, a flip changed the
+/// triangle.
+const START: u8 = 1;
+const FLIP: u8 = 8;
+const DIRTY: u8 = 64;
+
+/// Source of [`Kinetic::version`] values.
+static NEXT_VERSION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+fn fresh_version() -> u64 {
+    NEXT_VERSION.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
 
 /// Neighbours of counter-clockwise triangles: `nbr[t][k]` is the triangle
 /// across the edge of `t` opposite its vertex `k`, or [`NONE`] on the hull.
@@ -106,10 +123,17 @@ pub(crate) struct Kinetic {
     pub frame: [[f64; 2]; 4],
     /// Box the nodes must stay in: `[x_min, y_min, x_max, y_max]`.
     pub inner: [f64; 4],
+    /// Identity of the triangles and neighbours: equal for two `Kinetic`s
+    /// only when one is a copy of the other, or a repair of it without a
+    /// flip; fresh (never seen before in this process) for every other
+    /// change; 0 (unknown: deserialised, or after a failed repair) matches
+    /// nothing.
+    #[serde(skip)]
+    version: u64,
     #[serde(skip)]
     stack: Vec<(u32, u8)>,
     #[serde(skip)]
-    edges: Vec<(u64, u32)>,
+    marks: Vec<u8>,
 }
 
 /// Bounding box `[x_min, y_min, x_max, y_max]` of `x`.
@@ -171,17 +195,33 @@ impl Kinetic {
 
     /// Makes this a copy of `other`'s triangulation, reusing the buffers
     /// (the derived `clone_from` would allocate anew at every rebuild).
+    /// Nothing is copied when this is already a copy of `other` (the same
+    /// [`Kinetic::version`]), as a solver's spare mesh is on most steps.
     pub fn copy_from(&mut self, other: &Kinetic) {
-        self.tris.clone_from(&other.tris);
-        self.nbr.clone_from(&other.nbr);
+        if self.version == 0 || self.version != other.version {
+            self.tris.clone_from(&other.tris);
+            self.nbr.clone_from(&other.nbr);
+            self.version = other.version;
+        }
         self.n = other.n;
         self.frame = other.frame;
         self.inner = other.inner;
     }
 
-    /// Sets the neighbours of `tris` (false: not a triangulation).
+    /// Forgets the identity of the triangles: to be called before `tris`
+    /// is written other than by the methods here.
+    pub fn invalidate(&mut self) {
+        self.version = 0;
+    }
+
+    /// Sets the neighbours of `tris` (false: not a triangulation). The edge
+    /// list it sorts (16 bytes per edge) is freed again: this runs only
+    /// after a triangulation from scratch.
     pub fn link(&mut self) -> bool {
-        neighbours(&self.tris, &mut self.nbr, &mut self.edges).is_some()
+        let mut edges = Vec::new();
+        let ok = neighbours(&self.tris, &mut self.nbr, &mut edges).is_some();
+        self.version = if ok { fresh_version() } else { 0 };
+        ok
     }
 
     /// The triangles among nodes only, into `out`.
@@ -373,6 +413,9 @@ impl Kinetic {
                 }
             }
         }
+        if flips > 0 {
+            self.version = fresh_version();
+        }
         flips
     }
 
@@ -380,52 +423,131 @@ impl Kinetic {
     /// number of flips, or `None` when it cannot (a triangle inverted or
     /// degenerate, a node too close to the frame, too many flips; the
     /// triangulation is then unspecified).
+    ///
+    /// Lawson's algorithm with a stack that starts with every interior edge
+    /// (each once, from the triangle of lower index, in triangle order) and
+    /// receives the four outer edges of every flip. Which of the starting
+    /// edges are to be flipped as the triangulation stands is decided first,
+    /// for all of them in parallel (with the orientation check); the stack
+    /// is then worked through in its order, and a starting edge is looked at
+    /// again only when it was to be flipped or one of its two triangles has
+    /// been changed by a flip since (the decision depends on nothing else):
+    /// the same flips in the same order as checking every entry, and no
+    /// serial pass over the edges when none is to be flipped.
     pub fn repair(&mut self, x: &[[f64; 2]], tolerance: f64) -> Option<usize> {
         if x.len() != self.n {
             return None;
         }
+        let version = self.version;
+        self.version = 0;
         let b = bbox(x);
         let r = self.inner;
         if !(b[0] >= r[0] && b[1] >= r[1] && b[2] <= r[2] && b[3] <= r[3]) {
             return None;
         }
-        for t in &self.tris {
-            if orient(self.pos(x, t[0]), self.pos(x, t[1]), self.pos(x, t[2])) <= 0.0 {
-                return None;
-            }
-        }
         // Below the resolution of the angle test: no hysteresis.
         let sin_tol = (tolerance >= HYSTERESIS_RESOLUTION).then(|| tolerance.sin());
-        let mut stack = std::mem::take(&mut self.stack);
-        stack.clear();
-        for t in 0..self.tris.len() {
+        let nt = self.tris.len();
+        let mut marks = std::mem::take(&mut self.marks);
+        marks.clear();
+        marks.resize(nt, 0);
+        let this = &*self;
+        // Per triangle: bit k, its edge opposite vertex k starts on the
+        // stack; bit 3 + k, that edge is to be flipped now. `None`: a
+        // triangle is not counter-clockwise.
+        let mark = |t: usize, m: &mut u8| -> Option<bool> {
+            let v = this.tris[t];
+            if orient(this.pos(x, v[0]), this.pos(x, v[1]), this.pos(x, v[2])) <= 0.0 {
+                return None;
+            }
             for k in 0..3 {
-                let u = self.nbr[t][k];
+                let u = this.nbr[t][k];
                 if u != NONE && (u as usize) > t {
-                    stack.push((t as u32, k as u8));
+                    *m |= START << k;
+                    if this.to_flip(x, t, k, sin_tol).is_some() {
+                        *m |= FLIP << k;
+                    }
                 }
             }
-        }
+            Some(*m & (FLIP * 7) != 0)
+        };
+        let any = |a: Option<bool>, b: Option<bool>| Some(a? | b?);
+        let found = if nt >= super::PAR_MIN {
+            marks
+                .par_iter_mut()
+                .with_min_len(1024)
+                .enumerate()
+                .map(|(t, m)| mark(t, m))
+                .reduce(|| Some(false), any)
+        } else {
+            marks
+                .iter_mut()
+                .enumerate()
+                .map(|(t, m)| mark(t, m))
+                .fold(Some(false), any)
+        };
+        let result = match found {
+            None => None,
+            Some(false) => Some(0),
+            Some(true) => self.flip_marked(x, sin_tol, &mut marks),
+        };
+        self.marks = marks;
+        self.version = match result {
+            Some(0) => version,
+            Some(_) => fresh_version(),
+            None => 0,
+        };
+        result
+    }
+
+    /// The serial part of [`Kinetic::repair`]: the starting edges in stack
+    /// order (last triangle first), each followed by the edges its flips
+    /// push. Returns the number of flips (`None`: too many).
+    fn flip_marked(
+        &mut self,
+        x: &[[f64; 2]],
+        sin_tol: Option<f64>,
+        marks: &mut [u8],
+    ) -> Option<usize> {
         let limit = 20 * self.tris.len() + 1000;
         let mut flips = 0;
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
         let mut ok = true;
-        while let Some((t, k)) = stack.pop() {
-            let (t, k) = (t as usize, k as usize);
-            // Within the hysteresis, or locally Delaunay (exactly;
-            // cocircular included): kept.
-            let Some((u, ku)) = self.to_flip(x, t, k, sin_tol) else {
-                continue;
-            };
-            if !self.flip(x, t, k, u, ku) {
-                continue;
-            }
-            // t' = (c, a, d), u' = (d, b, c): their outer edges are opposite
-            // c and d in t', opposite d and c in u'.
-            stack.extend([(t as u32, 0), (t as u32, 2), (u as u32, 0), (u as u32, 2)]);
-            flips += 1;
-            if flips > limit {
-                ok = false;
-                break;
+        'start: for t in (0..self.tris.len()).rev() {
+            for k in (0..3).rev() {
+                let m = marks[t];
+                if m & (START << k) == 0 {
+                    continue;
+                }
+                // As the parallel pass found it: not to be flipped.
+                let u = self.nbr[t][k] as usize;
+                let clean = |w: usize| marks.get(w).is_some_and(|&mw| mw & DIRTY == 0);
+                if m & (FLIP << k) == 0 && clean(t) && clean(u) {
+                    continue;
+                }
+                stack.push((t as u32, k as u8));
+                while let Some((t, k)) = stack.pop() {
+                    let (t, k) = (t as usize, k as usize);
+                    // Within the hysteresis, or locally Delaunay (exactly;
+                    // cocircular included): kept.
+                    let Some((u, ku)) = self.to_flip(x, t, k, sin_tol) else {
+                        continue;
+                    };
+                    if !self.flip(x, t, k, u, ku) {
+                        continue;
+                    }
+                    marks[t] |= DIRTY;
+                    marks[u] |= DIRTY;
+                    // t' = (c, a, d), u' = (d, b, c): their outer edges are
+                    // opposite c and d in t', opposite d and c in u'.
+                    stack.extend([(t as u32, 0), (t as u32, 2), (u as u32, 0), (u as u32, 2)]);
+                    flips += 1;
+                    if flips > limit {
+                        ok = false;
+                        break 'start;
+                    }
+                }
             }
         }
         self.stack = stack;
