@@ -39,7 +39,27 @@ pub(crate) fn delaunay(x: &[[f64; 2]], out: &mut Vec<[u32; 3]>) -> Result<()> {
         }
         out.push(t);
     }
+    in_node_order(out);
     Ok(())
+}
+
+/// Sorts triangles by their vertices (smallest first, then the next two
+/// counter-clockwise), keeping each one's orientation: spade lists its faces
+/// in insertion order, scattered over the domain, and the per-node loops of
+/// the mesh then read triangles from all over memory; in node order, a
+/// node's triangles and its neighbours' lie close together. Distinct
+/// triangles have distinct keys, so the order is unique.
+fn in_node_order(tris: &mut [[u32; 3]]) {
+    use rayon::slice::ParallelSliceMut;
+    let key = |t: &[u32; 3]| {
+        let m = (0..3).min_by_key(|&i| t[i]).expect("three vertices");
+        [t[m], t[(m + 1) % 3], t[(m + 2) % 3]]
+    };
+    if tris.len() >= super::PAR_MIN {
+        tris.par_sort_unstable_by_key(key);
+    } else {
+        tris.sort_unstable_by_key(key);
+    }
 }
 
 /// Delaunay triangles of the nodes `x` and the four `frame` points (indices
@@ -70,6 +90,7 @@ pub(crate) fn delaunay_framed(
         positive &= orient(p(t[0]), p(t[1]), p(t[2])) > 0.0;
         out.push(t);
     }
+    in_node_order(out);
     Ok(positive && dt.num_vertices() == n + 4)
 }
 
