@@ -192,7 +192,7 @@ fn linear_displacement_gives_exact_constant_strain_at_every_node() {
             // Every node with a kept triangle (boundary ones included: each
             // B_k reproduces a linear field exactly).
             for (j, e) in eps.iter().enumerate() {
-                let (nb, g) = mesh.patch(j);
+                let (nb, g) = (mesh.patch(j), mesh.patch_gradients(j));
                 let scale: f64 = nb
                     .iter()
                     .zip(g)
@@ -277,7 +277,7 @@ fn b_tilde_entries_sum_to_zero_over_every_patch() {
         let mesh = Mesh::build(&x, h, 1.5).unwrap();
         let mut worst = 0.0f64;
         for j in 0..x.len() {
-            let (nb, g) = mesh.patch(j);
+            let (nb, g) = (mesh.patch(j), mesh.patch_gradients(j));
             assert!(!nb.is_empty() && nb[0] as usize == j, "{name}: patch {j}");
             let mut sorted = nb.to_vec();
             sorted.sort_unstable();
@@ -299,7 +299,7 @@ fn b_tilde_entries_sum_to_zero_over_every_patch() {
             // Symmetry of the patch relation: j is in the patch of each neighbour.
             for &i in nb {
                 assert!(
-                    mesh.patch(i as usize).0.contains(&(j as u32)),
+                    mesh.patch(i as usize).contains(&(j as u32)),
                     "{name}: {i}↔{j}"
                 );
             }
@@ -323,6 +323,11 @@ fn rebuild_into_used_buffers_equals_a_fresh_build() {
     assert_eq!(mesh.h_min(), fresh.h_min());
     for j in 0..small.len() {
         assert_eq!(mesh.patch(j), fresh.patch(j), "patch {j}");
+        assert_eq!(
+            mesh.patch_gradients(j),
+            fresh.patch_gradients(j),
+            "B~ of {j}"
+        );
     }
     let du: Vec<[f64; 2]> = small.iter().map(|p| [p[1] * 1e-3, -p[0] * 2e-3]).collect();
     let (mut e1, mut e2) = (vec![[0.0; 3]; small.len()], vec![[0.0; 3]; small.len()]);
@@ -344,10 +349,10 @@ fn isolated_node_gets_zero_strain_and_force_without_nan() {
     let mesh = Mesh::build(&x, 0.1, 1.5).unwrap();
     assert!(mesh.is_isolated(far) && mesh.boundary()[far]);
     assert_eq!(mesh.smoothing_areas()[far], 0.0);
-    assert!(mesh.patch(far).0.is_empty());
+    assert!(mesh.patch(far).is_empty());
     for j in 0..x.len() {
         assert!(
-            !mesh.patch(j).0.contains(&(far as u32)),
+            !mesh.patch(j).contains(&(far as u32)),
             "isolated node in patch {j}"
         );
     }
@@ -635,8 +640,8 @@ fn a_rebuild_that_keeps_the_topology_equals_a_fresh_build() {
             (a - b).abs() <= 1e-14 * b.abs(),
             "node {j}: area {a} against {b}"
         );
-        let (n2, g2) = m2.patch(j);
-        let (nf, gf) = fresh.patch(j);
+        let (n2, g2) = (m2.patch(j), m2.patch_gradients(j));
+        let (nf, gf) = (fresh.patch(j), fresh.patch_gradients(j));
         assert_eq!(n2.len(), nf.len(), "patch {j}");
         for (v, g) in n2.iter().zip(g2) {
             let i = nf.iter().position(|w| w == v).expect("same patch nodes");

@@ -60,6 +60,10 @@ pub struct Mesh {
     alpha: f64,
     /// Every Delaunay triangle (scratch buffer), counter-clockwise.
     delaunay: Vec<[u32; 3]>,
+    /// The [`repair::Kinetic::version`] `delaunay` was taken from (0: none
+    /// or unknown).
+    #[serde(skip)]
+    delaunay_version: u64,
     delaunay_keep: Vec<bool>,
     /// Kept triangles (the physical domain), counter-clockwise.
     triangles: Vec<[u32; 3]>,
@@ -77,12 +81,9 @@ pub struct Mesh {
     patch_offsets: Vec<usize>,
     /// Patch neighbour indices (the node itself is the first entry).
     patch_nodes: Vec<u32>,
-    /// `[gx, gy]` of each 3×2 block of `B̃_j`, 1/m.
-    patch_grad: Vec<[f64; 2]>,
-    /// For entry `p` (node `j`, neighbour `i`), the index of the entry of node
-    /// `i` whose neighbour is `j`; lets the internal force be gathered per node.
-    /// (`u32`: the entries are at most 2^32, see `build_b_tilde`.)
-    patch_transpose: Vec<u32>,
+    /// The node positions of the last rebuild (the configuration the
+    /// strain and force operators refer to), m.
+    positions: Vec<[f64; 2]>,
     /// Per chunk of [`Mesh::alpha_filter`]: where its kept triangles start,
     /// its smallest altitude and that triangle (scratch).
     #[serde(skip)]
@@ -173,6 +174,15 @@ impl Mesh {
         // The topology these buffers hold (unknown from here until this
         // rebuild completes).
         let held = std::mem::take(&mut self.topology_id);
+        self.positions.resize(x.len(), [0.0; 2]);
+        if x.len() >= PAR_MIN {
+            self.positions
+                .par_chunks_mut(4096)
+                .zip(x.par_chunks(4096))
+                .for_each(|(a, b)| a.copy_from_slice(b));
+        } else {
+            self.positions.copy_from_slice(x);
+        }
         let t0 = std::time::Instant::now();
         let had_edge = |a: u32, b: u32| -> bool {
             let prev = previous.expect("only called with a previous mesh").0;
@@ -224,12 +234,18 @@ impl Mesh {
             }
         }
         if self.kinetic_valid {
-            self.kinetic.node_triangles(&mut self.delaunay);
+            // Unchanged since this buffer was taken from it: nothing to do.
+            let v = self.kinetic.version();
+            if v == 0 || v != self.delaunay_version {
+                self.kinetic.node_triangles(&mut self.delaunay);
+                self.delaunay_version = v;
+            }
         } else {
             // A first mesh, no hysteresis, or a frame that failed (a node
             // coincides with another): spade on the nodes alone, with the
             // same hysteresis flips (not kept for a repair: the triangulation
             // lacks the coincident nodes).
+            self.delaunay_version = 0;
             triangulation::delaunay(x, &mut self.delaunay)?;
             self.flips = 0;
             if let Some((tol, had_edge)) = keep {
@@ -259,7 +275,8 @@ impl Mesh {
             p.n_nodes == self.n_nodes
                 && !p.triangles.is_empty()
                 && p.delaunay_keep == self.delaunay_keep
-                && p.delaunay == self.delaunay
+                && ((p.delaunay_version != 0 && p.delaunay_version == self.delaunay_version)
+                    || p.delaunay == self.delaunay)
         });
         if let (true, Some((p, _))) = (self.topology_reused, previous) {
             self.topology_id = if p.topology_id == 0 {
@@ -274,34 +291,37 @@ impl Mesh {
                 self.boundary.clone_from(&p.boundary);
                 self.patch_offsets.clone_from(&p.patch_offsets);
                 self.patch_nodes.clone_from(&p.patch_nodes);
-                self.patch_transpose.clone_from(&p.patch_transpose);
             }
-            self.update_b_tilde(x);
+            self.update_smoothing_areas();
             return Ok(());
         }
         self.topology_id = NEXT_TOPOLOGY_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.build_node_triangles();
         self.find_boundary();
-        self.build_b_tilde(x);
+        self.build_patches();
         Ok(())
     }
 
-    /// Smoothing areas and the gradients of `B̃_j` on the patches already
-    /// in place (the topology of the previous mesh).
-    fn update_b_tilde(&mut self, x: &[[f64; 2]]) {
+    /// Smoothing areas `Ã_j` on the node → triangle lists already in place
+    /// (the topology of the previous mesh).
+    fn update_smoothing_areas(&mut self) {
         let n = self.n_nodes;
+        let areas = &self.triangle_area;
+        let off = &self.node_tri_offsets;
+        let nt = &self.node_tri;
+        let area = |j: usize| smoothing_area_of(&nt[off[j]..off[j + 1]], areas);
         self.smoothing_area.resize(n, 0.0);
-        self.patch_grad.resize(self.patch_nodes.len(), [0.0; 2]);
-        let ctx = GradCtx {
-            x,
-            tris: &self.triangles,
-            areas: &self.triangle_area,
-            off: &self.node_tri_offsets,
-            nt: &self.node_tri,
-            patch_offsets: &self.patch_offsets,
-            patch_nodes: &self.patch_nodes,
-        };
-        fill_grads(&ctx, 0, n, &mut self.smoothing_area, &mut self.patch_grad);
+        if n >= PAR_MIN {
+            self.smoothing_area
+                .par_iter_mut()
+                .with_min_len(1024)
+                .enumerate()
+                .for_each(|(j, a)| *a = area(j));
+        } else {
+            for (j, a) in self.smoothing_area.iter_mut().enumerate() {
+                *a = area(j);
+            }
+        }
     }
 
     /// [`Mesh::rebuild`], returning the wall time of the triangulation and of
@@ -335,17 +355,29 @@ impl Mesh {
         self.delaunay_keep.resize(tris.len(), false);
         self.filter_chunks.clear();
         self.filter_chunks.resize(nc + 1, (0, f64::INFINITY, 0));
-        let keep_one = |t: &[u32; 3]| {
-            let (area, r) = area_circumradius(x, t);
-            area > MIN_TRIANGLE_AREA && r < r_max
-        };
+        // Per chunk: the filter, the number kept, their smallest altitude
+        // and (within the chunk's kept ones) the first that has it.
         let count = |(keep, t): (&mut [bool], &[[u32; 3]]), c: &mut (usize, f64, usize)| {
-            let mut kept = 0;
+            let (mut kept, mut h_min, mut at) = (0, f64::INFINITY, 0);
             for (k, t) in keep.iter_mut().zip(t) {
-                *k = keep_one(t);
-                kept += usize::from(*k);
+                let a = signed_area(x, t);
+                let l = edge_lengths(x, t);
+                let r = if a > 0.0 {
+                    l[0] * l[1] * l[2] / (4.0 * a)
+                } else {
+                    f64::INFINITY
+                };
+                *k = a > MIN_TRIANGLE_AREA && r < r_max;
+                if *k {
+                    let hm = 2.0 * a / l[0].max(l[1]).max(l[2]);
+                    if hm < h_min {
+                        h_min = hm;
+                        at = kept;
+                    }
+                    kept += 1;
+                }
             }
-            c.0 = kept;
+            *c = (kept, h_min, at);
         };
         let chunks = &mut self.filter_chunks[..nc];
         if tris.len() >= PAR_MIN {
@@ -367,6 +399,7 @@ impl Mesh {
         for c in self.filter_chunks.iter_mut() {
             let kept = c.0;
             c.0 = total;
+            c.2 += total;
             total += kept;
         }
         let kept = total;
@@ -381,7 +414,7 @@ impl Mesh {
             &ctx,
             0,
             nc,
-            &mut self.filter_chunks[..nc],
+            &self.filter_chunks[..nc],
             &mut self.triangles,
             &mut self.triangle_area,
         );
@@ -454,8 +487,9 @@ impl Mesh {
         }
     }
 
-    /// Smoothing areas and `B̃_j` (method.md, items 3–4 of the mesh).
-    fn build_b_tilde(&mut self, x: &[[f64; 2]]) {
+    /// Smoothing areas and patches (method.md, items 3–4 of the mesh; the
+    /// gradients of `B̃_j` are not stored: see [`Mesh::strain_increments`]).
+    fn build_patches(&mut self) {
         let n = self.n_nodes;
         let tris = &self.triangles;
         let areas = &self.triangle_area;
@@ -531,40 +565,13 @@ impl Mesh {
         }
         let total = self.patch_offsets[n];
         self.patch_nodes.resize(total, 0);
-        self.patch_grad.resize(total, [0.0; 2]);
-        self.patch_transpose.resize(total, 0);
-
-        let ctx = FillCtx {
-            x,
+        let ctx = PatchCtx {
             tris,
             off,
             nt,
-            smoothing_area: &self.smoothing_area,
             patch_offsets: &self.patch_offsets,
         };
-        fill_patches(&ctx, 0, n, &mut self.patch_nodes, &mut self.patch_grad);
-
-        // Transposed positions, for the gather form of the internal force.
-        let po = &self.patch_offsets;
-        let pn = &self.patch_nodes;
-        let find = |p: usize, j: usize| -> u32 {
-            let i = pn[p] as usize;
-            let start = po[i];
-            let at = start
-                + pn[start..po[i + 1]]
-                    .iter()
-                    .position(|&w| w as usize == j)
-                    .expect("patch relation is symmetric");
-            // At most 2^32 - 1 nodes with a few dozen neighbours each fit in
-            // memory long before their patch entries exceed u32.
-            u32::try_from(at).expect("fewer than 2^32 patch entries")
-        };
-        let fill_t = |j: usize, out: &mut [u32]| {
-            for (q, o) in out.iter_mut().enumerate() {
-                *o = find(po[j] + q, j);
-            }
-        };
-        split_fill(po, 0, n, &mut self.patch_transpose, &fill_t);
+        fill_patches(&ctx, 0, n, &mut self.patch_nodes);
     }
 
     /// Checks the lengths and indices of the mesh's arrays against its
@@ -572,9 +579,13 @@ impl Mesh {
     pub(crate) fn check_consistency(&self) -> std::result::Result<(), String> {
         let n = self.n_nodes;
         let bad = |w: &str| Err(format!("mesh: {w}"));
-        if [self.boundary.len(), self.smoothing_area.len()]
-            .iter()
-            .any(|&l| l != n)
+        if [
+            self.boundary.len(),
+            self.smoothing_area.len(),
+            self.positions.len(),
+        ]
+        .iter()
+        .any(|&l| l != n)
             || self.patch_offsets.len() != n + 1
             || self.node_tri_offsets.len() != n + 1
         {
@@ -590,12 +601,7 @@ impl Mesh {
         let monotone = |o: &[usize], end: usize| {
             o.first() == Some(&0) && o.last() == Some(&end) && o.windows(2).all(|w| w[0] <= w[1])
         };
-        if !monotone(&self.patch_offsets, np)
-            || self.patch_grad.len() != np
-            || self.patch_transpose.len() != np
-            || self.patch_nodes.iter().any(|&v| v as usize >= n)
-            || self.patch_transpose.iter().any(|&p| p as usize >= np)
-        {
+        if !monotone(&self.patch_offsets, np) || self.patch_nodes.iter().any(|&v| v as usize >= n) {
             return bad("patch arrays out of range");
         }
         if !monotone(&self.node_tri_offsets, self.node_tri.len())
@@ -688,11 +694,33 @@ impl Mesh {
     pub fn triangles_of(&self, j: usize) -> &[u32] {
         &self.node_tri[self.node_tri_offsets[j]..self.node_tri_offsets[j + 1]]
     }
-    /// Patch of node `j`: neighbour indices (node `j` first) and the `[gx, gy]`
-    /// entries of the 3×2 blocks of `B̃_j` (empty for an isolated node).
-    pub fn patch(&self, j: usize) -> (&[u32], &[[f64; 2]]) {
-        let r = self.patch_offsets[j]..self.patch_offsets[j + 1];
-        (&self.patch_nodes[r.clone()], &self.patch_grad[r])
+    /// Patch of node `j`: the nodes of its kept triangles, node `j` first
+    /// (empty for an isolated node).
+    pub fn patch(&self, j: usize) -> &[u32] {
+        &self.patch_nodes[self.patch_offsets[j]..self.patch_offsets[j + 1]]
+    }
+
+    /// The `[gx, gy]` of each 3×2 block of `B̃_j` (1/m), in the order of
+    /// [`Mesh::patch`]: computed on demand, for inspection and tests (the
+    /// step works on the triangles directly, see
+    /// [`Mesh::strain_increments`]).
+    pub fn patch_gradients(&self, j: usize) -> Vec<[f64; 2]> {
+        let pn = self.patch(j);
+        let mut g = vec![[0.0; 2]; pn.len()];
+        if !pn.is_empty() {
+            let around = &self.node_tri[self.node_tri_offsets[j]..self.node_tri_offsets[j + 1]];
+            add_gradients(
+                (&self.positions, &self.triangles, around),
+                self.smoothing_area[j],
+                &mut g,
+                |v| {
+                    pn.iter()
+                        .position(|&w| w == v)
+                        .expect("the patch holds every vertex of its triangles")
+                },
+            );
+        }
+        g
     }
     /// All Delaunay triangles of the last rebuild, before the alpha filter.
     /// After a rebuild that follows a previous mesh these are the triangles
@@ -724,25 +752,30 @@ impl Mesh {
         debug_assert_eq!(du.len(), self.n_nodes);
         debug_assert_eq!(out.len(), self.n_nodes);
         let one = |j: usize| -> [f64; 3] {
-            let (nb, g) = self.patch(j);
-            if !midpoint {
-                let mut e = [0.0; 3];
-                for (&i, g) in nb.iter().zip(g) {
-                    let d = du[i as usize];
-                    e[0] += g[0] * d[0];
-                    e[1] += g[1] * d[1];
-                    e[2] += g[1] * d[0] + g[0] * d[1];
-                }
-                return e;
+            let around = self.triangles_of(j);
+            if around.is_empty() {
+                return [0.0; 3];
             }
-            // L = [[l00, l01], [l10, l11]], l_ab = ∂Δu_a/∂x_b.
+            // L = [[l00, l01], [l10, l11]], l_ab = ∂Δu_a/∂x_b: the sum over
+            // the node's triangles of (A_k/3) ∇Δu on triangle k, over Ã_j
+            // (the 1/6 of `third_gradient` taken out of the sum).
             let mut l = [0.0; 4];
-            for (&i, g) in nb.iter().zip(g) {
-                let d = du[i as usize];
-                l[0] += g[0] * d[0];
-                l[1] += g[1] * d[0];
-                l[2] += g[0] * d[1];
-                l[3] += g[1] * d[1];
+            for &k in around {
+                let t = &self.triangles[k as usize];
+                let p = self.corners(t);
+                for (a, &v) in t.iter().enumerate() {
+                    let g = six_third_gradient(&p, a);
+                    let d = du[v as usize];
+                    l[0] += g[0] * d[0];
+                    l[1] += g[1] * d[0];
+                    l[2] += g[0] * d[1];
+                    l[3] += g[1] * d[1];
+                }
+            }
+            let inv = 1.0 / (6.0 * self.smoothing_area[j]);
+            l.iter_mut().for_each(|v| *v *= inv);
+            if !midpoint {
+                return [l[0], l[3], l[1] + l[2]];
             }
             // (I + L/2)⁻¹ = adj / det.
             let (a, b, c, d) = (1.0 + 0.5 * l[0], 0.5 * l[1], 0.5 * l[2], 1.0 + 0.5 * l[3]);
@@ -760,6 +793,7 @@ impl Mesh {
         };
         if self.n_nodes >= PAR_MIN {
             out.par_iter_mut()
+                .with_min_len(512)
                 .enumerate()
                 .for_each(|(j, o)| *o = one(j));
         } else {
@@ -769,28 +803,46 @@ impl Mesh {
         }
     }
 
+    /// The positions of triangle `t`'s vertices at the last rebuild.
+    fn corners(&self, t: &[u32; 3]) -> [[f64; 2]; 3] {
+        let x = &self.positions;
+        [x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]]
+    }
+
     /// Internal forces `f_int,i = Σ_j Ã_j B̃_jiᵀ σ_j` (N per metre of
-    /// thickness), with `stress[j] = [σ_xx, σ_yy, σ_xy]` in Pa. Gathered per
-    /// node through the symmetric patch relation, so it runs in parallel and is
+    /// thickness), with `stress[j] = [σ_xx, σ_yy, σ_xy]` in Pa. With
+    /// `Ã_j B̃_j = Σ_k (A_k/3) B_k` over the triangles `k` of node `j`, the
+    /// sum is one over node `i`'s own triangles:
+    /// `f_int,i = Σ_k (A_k/3) B_kiᵀ (σ_a + σ_b + σ_c)` (`a, b, c` the
+    /// triangle's nodes). Gathered per node, so it runs in parallel and is
     /// deterministic.
     pub fn internal_forces(&self, stress: &[[f64; 3]], out: &mut [[f64; 2]]) {
         debug_assert_eq!(stress.len(), self.n_nodes);
         debug_assert_eq!(out.len(), self.n_nodes);
         let one = |i: usize| -> [f64; 2] {
-            let r = self.patch_offsets[i]..self.patch_offsets[i + 1];
             let mut f = [0.0; 2];
-            for p in r {
-                let j = self.patch_nodes[p] as usize;
-                let g = self.patch_grad[self.patch_transpose[p] as usize];
-                let s = stress[j];
-                let a = self.smoothing_area[j];
-                f[0] += a * (g[0] * s[0] + g[1] * s[2]);
-                f[1] += a * (g[1] * s[1] + g[0] * s[2]);
+            for &k in self.triangles_of(i) {
+                let t = &self.triangles[k as usize];
+                let a = t.iter().position(|&v| v as usize == i).unwrap_or(0);
+                let g = six_third_gradient(&self.corners(t), a);
+                let (s0, s1, s2) = (
+                    stress[t[0] as usize],
+                    stress[t[1] as usize],
+                    stress[t[2] as usize],
+                );
+                let s = [
+                    s0[0] + s1[0] + s2[0],
+                    s0[1] + s1[1] + s2[1],
+                    s0[2] + s1[2] + s2[2],
+                ];
+                f[0] += g[0] * s[0] + g[1] * s[2];
+                f[1] += g[1] * s[1] + g[0] * s[2];
             }
-            f
+            [f[0] / 6.0, f[1] / 6.0]
         };
         if self.n_nodes >= PAR_MIN {
             out.par_iter_mut()
+                .with_min_len(512)
                 .enumerate()
                 .for_each(|(i, o)| *o = one(i));
         } else {
@@ -806,26 +858,24 @@ impl Mesh {
     }
 }
 
-struct FillCtx<'a> {
-    x: &'a [[f64; 2]],
+/// What [`fill_patches`] reads.
+struct PatchCtx<'a> {
     tris: &'a [[u32; 3]],
     off: &'a [usize],
     nt: &'a [u32],
-    smoothing_area: &'a [f64],
     patch_offsets: &'a [usize],
 }
 
-/// Fills the patches of nodes `lo..hi` into `nodes`/`grad` (which start at
-/// `patch_offsets[lo]`), splitting the range for rayon without allocating.
-fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: &mut [[f64; 2]]) {
+/// Fills the patches of nodes `lo..hi` into `nodes` (which starts at
+/// `patch_offsets[lo]`): node `j`, then the other vertices of its triangles
+/// in the order of first appearance; split for rayon without allocating.
+fn fill_patches(c: &PatchCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32]) {
     if hi - lo > 1024 {
         let mid = lo + (hi - lo) / 2;
-        let cut = c.patch_offsets[mid] - c.patch_offsets[lo];
-        let (n1, n2) = nodes.split_at_mut(cut);
-        let (g1, g2) = grad.split_at_mut(cut);
+        let (n1, n2) = nodes.split_at_mut(c.patch_offsets[mid] - c.patch_offsets[lo]);
         rayon::join(
-            || fill_patches(c, lo, mid, n1, g1),
-            || fill_patches(c, mid, hi, n2, g2),
+            || fill_patches(c, lo, mid, n1),
+            || fill_patches(c, mid, hi, n2),
         );
         return;
     }
@@ -835,24 +885,19 @@ fn fill_patches(c: &FillCtx<'_>, lo: usize, hi: usize, nodes: &mut [u32], grad: 
         if r.is_empty() {
             continue;
         }
-        let pn = &mut nodes[r.clone()];
-        let len = pn.len();
+        let pn = &mut nodes[r];
         pn[0] = j as u32;
         let mut used = 1;
-        // Each vertex's slot: where it already is, or the next free one.
-        let around = (c.x, c.tris, &c.nt[c.off[j]..c.off[j + 1]]);
-        add_gradients(around, c.smoothing_area[j], &mut grad[r], |v| {
-            match pn[..used].iter().position(|&w| w == v) {
-                Some(s) => s,
-                None => {
-                    debug_assert!(used < len);
+        for &k in &c.nt[c.off[j]..c.off[j + 1]] {
+            for &v in &c.tris[k as usize] {
+                if !pn[..used].contains(&v) {
+                    debug_assert!(used < pn.len());
                     pn[used] = v;
                     used += 1;
-                    used - 1
                 }
             }
-        });
-        debug_assert_eq!(used, len);
+        }
+        debug_assert_eq!(used, pn.len());
     }
 }
 
@@ -876,69 +921,29 @@ fn add_gradients(
     for &k in around {
         let t = &tris[k as usize];
         let p = [x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]];
-        // (A_k/3) B_k entries: b_i = (y_{i+1} - y_{i+2})/6, c_i = (x_{i+2} - x_{i+1})/6.
-        for a in 0..3 {
-            let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
-            let s = slot(t[a]);
-            pg[s][0] += (p1[1] - p2[1]) / 6.0 * inv;
-            pg[s][1] += (p2[0] - p1[0]) / 6.0 * inv;
+        for (a, &v) in t.iter().enumerate() {
+            let g = third_gradient(&p, a);
+            let s = slot(v);
+            pg[s][0] += g[0] * inv;
+            pg[s][1] += g[1] * inv;
         }
     }
 }
 
-/// What [`fill_grads`] reads.
-struct GradCtx<'a> {
-    x: &'a [[f64; 2]],
-    tris: &'a [[u32; 3]],
-    areas: &'a [f64],
-    off: &'a [usize],
-    nt: &'a [u32],
-    patch_offsets: &'a [usize],
-    patch_nodes: &'a [u32],
+/// `(A_k/3) B_k` of vertex `a` of a triangle with corners `p`
+/// (counter-clockwise): `[(y_{a+1} − y_{a+2}) / 6, (x_{a+2} − x_{a+1}) / 6]`,
+/// m (the gradient of the vertex's linear shape function times a third of
+/// the triangle's area).
+fn third_gradient(p: &[[f64; 2]; 3], a: usize) -> [f64; 2] {
+    let g = six_third_gradient(p, a);
+    [g[0] / 6.0, g[1] / 6.0]
 }
 
-/// [`fill_patches`] for patches whose nodes are known: only the smoothing
-/// areas of nodes `lo..hi` into `area` (which starts at node `lo`) and
-/// their gradients into `grad` (which starts at `patch_offsets[lo]`), in one
-/// pass over each node's triangles.
-fn fill_grads(c: &GradCtx<'_>, lo: usize, hi: usize, area: &mut [f64], grad: &mut [[f64; 2]]) {
-    if hi - lo > 1024 {
-        let mid = lo + (hi - lo) / 2;
-        let (g1, g2) = grad.split_at_mut(c.patch_offsets[mid] - c.patch_offsets[lo]);
-        let (s1, s2) = area.split_at_mut(mid - lo);
-        rayon::join(
-            || fill_grads(c, lo, mid, s1, g1),
-            || fill_grads(c, mid, hi, s2, g2),
-        );
-        return;
-    }
-    let base = c.patch_offsets[lo];
-    for j in lo..hi {
-        let around = &c.nt[c.off[j]..c.off[j + 1]];
-        let a = smoothing_area_of(around, c.areas);
-        area[j - lo] = a;
-        let (p0, p1) = (c.patch_offsets[j], c.patch_offsets[j + 1]);
-        if p0 == p1 {
-            continue;
-        }
-        let pn = &c.patch_nodes[p0..p1];
-        // The node itself is the first entry of its patch.
-        let j32 = j as u32;
-        add_gradients(
-            (c.x, c.tris, around),
-            a,
-            &mut grad[p0 - base..p1 - base],
-            |v| {
-                if v == j32 {
-                    0
-                } else {
-                    pn.iter()
-                        .position(|&w| w == v)
-                        .expect("the patch holds every vertex of its triangles")
-                }
-            },
-        );
-    }
+/// Six times [`third_gradient`]: `[y_{a+1} − y_{a+2}, x_{a+2} − x_{a+1}]`
+/// (the step's sums take the 1/6 out).
+fn six_third_gradient(p: &[[f64; 2]; 3], a: usize) -> [f64; 2] {
+    let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
+    [p1[1] - p2[1], p2[0] - p1[0]]
 }
 
 /// Runs `f(j, out_j)` for every node `j` in `lo..hi`, where `out_j` is node
@@ -975,22 +980,21 @@ struct CompactCtx<'a> {
     keep: &'a [bool],
 }
 
-/// The kept triangles of chunks `lo..hi` (`chunks[c].0`: where chunk `c`'s
-/// first one goes, relative to `chunks[0].0`, the start of `out`) with their
-/// areas; sets each chunk's smallest altitude and the (global) index of the
-/// first kept triangle that has it in `chunks[c].1` and `.2`.
+/// The kept triangles of chunks `lo..hi` (`chunks[c]`: where chunk `c`'s
+/// first one goes, relative to `chunks[0]`, the start of `out`) with their
+/// areas.
 fn compact(
     c: &CompactCtx<'_>,
     lo: usize,
     hi: usize,
-    chunks: &mut [(usize, f64, usize)],
+    chunks: &[(usize, f64, usize)],
     out: &mut [[u32; 3]],
     area: &mut [f64],
 ) {
     if hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
         let cut = chunks[mid - lo].0 - chunks[0].0;
-        let (c1, c2) = chunks.split_at_mut(mid - lo);
+        let (c1, c2) = chunks.split_at(mid - lo);
         let (o1, o2) = out.split_at_mut(cut);
         let (a1, a2) = area.split_at_mut(cut);
         rayon::join(
@@ -1002,22 +1006,12 @@ fn compact(
     if hi == lo {
         return;
     }
-    let start = chunks[0].0;
     let r = lo * FILTER_CHUNK..((lo + 1) * FILTER_CHUNK).min(c.tris.len());
-    let (mut h_min, mut at, mut w) = (f64::INFINITY, 0, 0);
-    for (t, _) in c.tris[r.clone()].iter().zip(&c.keep[r]).filter(|(_, &k)| k) {
-        out[w] = *t;
-        let a = signed_area(c.x, t);
-        area[w] = a;
-        let hm = 2.0 * a / longest_edge(c.x, t);
-        if hm < h_min {
-            h_min = hm;
-            at = start + w;
-        }
-        w += 1;
+    let kept = c.tris[r.clone()].iter().zip(&c.keep[r]).filter(|(_, &k)| k);
+    for ((o, a), (t, _)) in out.iter_mut().zip(area.iter_mut()).zip(kept) {
+        *o = *t;
+        *a = signed_area(c.x, t);
     }
-    chunks[0].1 = h_min;
-    chunks[0].2 = at;
 }
 
 fn next_after(t: &[u32; 3], v: u32) -> u32 {
@@ -1042,11 +1036,6 @@ fn edge_lengths(x: &[[f64; 2]], t: &[u32; 3]) -> [f64; 3] {
         ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
     };
     [d(1, 2), d(2, 0), d(0, 1)]
-}
-
-fn longest_edge(x: &[[f64; 2]], t: &[u32; 3]) -> f64 {
-    let l = edge_lengths(x, t);
-    l[0].max(l[1]).max(l[2])
 }
 
 /// Area and circumradius `R = abc / (4A)` of triangle `t`.

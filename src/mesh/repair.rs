@@ -208,6 +208,11 @@ impl Kinetic {
         self.inner = other.inner;
     }
 
+    /// The identity of the triangles and neighbours (see the field).
+    pub fn version(&self) -> u64 {
+        self.version
+    }
+
     /// Forgets the identity of the triangles: to be called before `tris`
     /// is written other than by the methods here.
     pub fn invalidate(&mut self) {

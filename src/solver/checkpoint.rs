@@ -44,7 +44,9 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 /// Version 3: the stabilisation's reference positions and weights.
 /// Version 4: the stabilisation energy is not saved (it is computed when
 /// asked).
-pub const FORMAT_VERSION: u32 = 4;
+/// Version 5: the mesh keeps its node positions and no longer the `B̃`
+/// gradients or their transposed positions.
+pub const FORMAT_VERSION: u32 = 5;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

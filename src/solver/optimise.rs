@@ -109,7 +109,7 @@ fn locate(mesh: &Mesh, x: &[[f64; 2]], j: usize, p: [f64; 2]) -> Option<(u32, [f
     if let Some(r) = mesh.triangles_of(j).iter().find_map(|&k| test(k)) {
         return Some(r);
     }
-    let (nb, _) = mesh.patch(j);
+    let nb = mesh.patch(j);
     nb.iter()
         .find_map(|&i| mesh.triangles_of(i as usize).iter().find_map(|&k| test(k)))
 }

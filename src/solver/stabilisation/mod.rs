@@ -415,7 +415,7 @@ fn fill_patch_gradients(mesh: &Mesh, par: bool, buf: &mut Buffers) {
         // (every vertex of a triangle of the patch is in it).
         buf.slots.resize(offsets[n], [0; 3]);
         let slot = |j: usize, out: &mut [[u16; 3]]| {
-            let nodes = mesh.patch(j).0;
+            let nodes = mesh.patch(j);
             for (s, &k) in out.iter_mut().zip(mesh.triangles_of(j)) {
                 for (p, &v) in s.iter_mut().zip(&tris[k as usize]) {
                     let at = nodes.iter().position(|&u| u == v).unwrap_or(0);

@@ -147,8 +147,8 @@ impl Operator {
 /// more than [`MAX_ROW`].
 fn columns(mesh: &Mesh, a: usize, out: &mut [u32; MAX_ROW]) -> Option<usize> {
     let mut len = 0;
-    for &j in mesh.patch(a).0 {
-        for &v in mesh.patch(j as usize).0 {
+    for &j in mesh.patch(a) {
+        for &v in mesh.patch(j as usize) {
             if !out[..len].contains(&v) {
                 if len == MAX_ROW {
                     return None;
@@ -197,7 +197,7 @@ fn row_values(
         for &j in t {
             let wj = w * modulus[j as usize];
             let j = j as usize;
-            let nodes = mesh.patch(j).0;
+            let nodes = mesh.patch(j);
             let gbar = &buf.patch_g[patch_offsets[j]..patch_offsets[j + 1]];
             for (&v, gv) in nodes.iter().zip(gbar) {
                 vals[place(v)] -= wj * (ga[0] * gv[0] + ga[1] * gv[1]);
