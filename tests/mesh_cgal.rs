@@ -17,9 +17,8 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-use std::sync::OnceLock;
 use std::time::Instant;
 
 use nspfem::mesh::Mesh;
@@ -35,6 +34,10 @@ use rng_common::SplitMix64;
 
 #[path = "cgal/degenerate.rs"]
 mod degenerate;
+
+#[path = "cgal/build.rs"]
+mod cgal_build;
+use cgal_build::reference_exe;
 
 // ---------------------------------------------------------------------------
 // Node clouds.
@@ -154,81 +157,6 @@ fn hex_lattice(
 
 // ---------------------------------------------------------------------------
 // The reference program.
-
-enum Reference {
-    Ready(PathBuf),
-    Unavailable(String),
-}
-
-fn required() -> bool {
-    std::env::var_os("CI").is_some() || std::env::var_os("NSPFEM_REQUIRE_CGAL").is_some()
-}
-
-/// Builds `tests/cgal/mesh_reference.cpp` once per test binary; rebuilt only
-/// when the source is newer than the cached executable.
-fn reference() -> &'static Reference {
-    static REF: OnceLock<Reference> = OnceLock::new();
-    REF.get_or_init(|| {
-        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cgal/mesh_reference.cpp");
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cgal");
-        std::fs::create_dir_all(&dir).expect("create the reference build dir");
-        let exe = dir.join("mesh_reference");
-        let fresh = match (std::fs::metadata(&exe), std::fs::metadata(&src)) {
-            (Ok(e), Ok(s)) => e.modified().ok() >= s.modified().ok(),
-            _ => false,
-        };
-        if fresh {
-            return Reference::Ready(exe);
-        }
-        if Command::new("g++").arg("--version").output().is_err() {
-            return Reference::Unavailable("g++ not found".into());
-        }
-        let tmp = dir.join(format!("mesh_reference.{}", std::process::id()));
-        let t0 = Instant::now();
-        let out = Command::new("g++")
-            .args(["-O2", "-std=c++17", "-frounding-math", "-o"])
-            .arg(&tmp)
-            .arg(&src)
-            .args(["-lgmp", "-lmpfr"])
-            .output()
-            .expect("run g++");
-        if !out.status.success() {
-            let err = String::from_utf8_lossy(&out.stderr);
-            if err.contains("CGAL/") && err.contains("No such file") {
-                return Reference::Unavailable(
-                    "CGAL headers not found (install libcgal-dev)".into(),
-                );
-            }
-            panic!("compiling {} failed:\n{err}", src.display());
-        }
-        std::fs::rename(&tmp, &exe).expect("move the reference executable in place");
-        eprintln!(
-            "built the CGAL reference in {:.1} s",
-            t0.elapsed().as_secs_f64()
-        );
-        Reference::Ready(exe)
-    })
-}
-
-/// The reference executable, or `None` (after printing why) when the test
-/// must be skipped.
-fn reference_exe() -> Option<&'static Path> {
-    match reference() {
-        Reference::Ready(p) => Some(p),
-        Reference::Unavailable(why) => {
-            if required() {
-                panic!("CGAL reference unavailable ({why}) but CI/NSPFEM_REQUIRE_CGAL is set");
-            }
-            // Written to the raw stderr handle so that the test harness's
-            // output capture does not hide it.
-            let _ = writeln!(
-                std::io::stderr(),
-                "skipped: {why}; the CGAL comparison did not run"
-            );
-            None
-        }
-    }
-}
 
 /// One triangle of the reference.
 #[derive(Clone, Copy, Debug)]
@@ -464,7 +392,7 @@ fn compare(exe: &Path, name: &str, x: &[[f64; 2]], h: f64, alpha: f64) -> Report
         rep.boundary += bd[j] as usize;
         rep.isolated += mesh.is_isolated(j) as usize;
 
-        let (nb, g) = mesh.patch(j);
+        let (nb, g) = (mesh.patch(j), mesh.patch_gradients(j));
         assert_eq!(nb.len(), r.patch[j].len(), "{name}: patch size of node {j}");
         if !nb.is_empty() {
             assert_eq!(
@@ -653,7 +581,7 @@ fn mesh_matches_cgal_with_area_filter_and_isolated_nodes() {
     for j in [x.len() - 2, x.len() - 1] {
         assert!(mesh.is_isolated(j) && mesh.boundary()[j]);
         assert_eq!(mesh.smoothing_areas()[j], 0.0);
-        assert!(mesh.patch(j).0.is_empty());
+        assert!(mesh.patch(j).is_empty());
     }
 }
 

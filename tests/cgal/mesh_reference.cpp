@@ -16,7 +16,10 @@
 //     rounding error of the sum, used as the absolute floor of the comparison),
 //   * the smallest altitude  min_k 2 A_k / (longest edge of k).
 //
-// Usage: mesh_reference INPUT OUTPUT
+// Usage: mesh_reference INPUT OUTPUT [REPEAT]
+// With REPEAT > 0, the triangulation of the points is also built REPEAT more
+// times, each timed (wall clock, from the points in memory to the finished
+// triangulation), and OUTPUT ends with "seconds median min max" of those.
 // INPUT (text):  n h alpha, then n lines "x y" (any strtod format; the Rust
 //                test writes %.17g-equivalent round-trip decimals).
 // OUTPUT (text, whitespace separated, every double printed with %.17g so that
@@ -35,6 +38,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -70,10 +74,11 @@ static double dist(const std::vector<std::array<double, 2>>& x, std::size_t i, s
 }
 
 int main(int argc, char** argv) {
-    if (argc != 3) {
-        std::fprintf(stderr, "usage: %s INPUT OUTPUT\n", argv[0]);
+    if (argc != 3 && argc != 4) {
+        std::fprintf(stderr, "usage: %s INPUT OUTPUT [REPEAT]\n", argv[0]);
         return 2;
     }
+    const long repeat = argc == 4 ? std::strtol(argv[3], nullptr, 10) : 0;
     FILE* in = std::fopen(argv[1], "r");
     if (!in) {
         std::perror(argv[1]);
@@ -99,6 +104,17 @@ int main(int argc, char** argv) {
 
     Delaunay dt;
     dt.insert(pts.begin(), pts.end());
+    // Rebuilds of the same points, timed (CGAL's range insertion sorts the
+    // points spatially first, as a rebuild at every step would).
+    std::vector<double> seconds;
+    for (long r = 0; r < repeat; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        Delaunay again;
+        again.insert(pts.begin(), pts.end());
+        const auto t1 = std::chrono::steady_clock::now();
+        if (again.number_of_vertices() != dt.number_of_vertices()) return 3;
+        seconds.push_back(std::chrono::duration<double>(t1 - t0).count());
+    }
 
     const double r_max = alpha * h;
     const double r2_max = r_max * r_max;
@@ -191,6 +207,11 @@ int main(int argc, char** argv) {
         }
     }
     std::fprintf(out, "hmin %.17g\n", hmin);
+    if (!seconds.empty()) {
+        std::sort(seconds.begin(), seconds.end());
+        std::fprintf(out, "seconds %.9g %.9g %.9g\n", seconds[seconds.size() / 2], seconds.front(),
+                     seconds.back());
+    }
     if (std::fclose(out) != 0) {
         std::perror(argv[2]);
         return 2;
