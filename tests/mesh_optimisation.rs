@@ -1,5 +1,6 @@
-//! CPT mesh optimisation: better triangles, exact transfer of linear fields,
-//! constant stress kept, mass conserved exactly.
+//! CPT mesh optimisation: better triangles, transfer of linear fields exact
+//! (up to the one uniform velocity change that conserves the momentum),
+//! constant stress kept, mass conserved exactly, momentum to round-off.
 
 use nspfem::material::builtin::builtin;
 use nspfem::material::PropertyValue;
@@ -51,7 +52,7 @@ fn model() -> Model {
 }
 
 #[test]
-fn cpt_smoothing_improves_the_mesh_and_transfers_linear_fields_exactly() {
+fn cpt_smoothing_improves_the_mesh_transfers_linear_fields_and_keeps_the_momentum() {
     let mut m = model();
     let n = m.n_nodes();
     let lin = |p: [f64; 2]| {
@@ -69,6 +70,14 @@ fn cpt_smoothing_improves_the_mesh_and_transfers_linear_fields_exactly() {
     let q0 = m.mesh().quality(m.positions());
     let mass0: f64 = m.masses().iter().sum();
     let masses0 = m.masses().to_vec();
+    let x0 = m.positions().to_vec();
+    let momentum = |m: &Model| {
+        m.masses()
+            .iter()
+            .zip(m.velocities())
+            .fold([0.0; 2], |p, (mj, v)| [p[0] + mj * v[0], p[1] + mj * v[1]])
+    };
+    let p0 = momentum(&m);
     let r = m.optimise_mesh().unwrap();
     let q1 = m.mesh().quality(m.positions());
     println!("{r:?}\nbefore {q0:?}\nafter  {q1:?}");
@@ -77,9 +86,43 @@ fn cpt_smoothing_improves_the_mesh_and_transfers_linear_fields_exactly() {
     assert!(q1.fraction_below_15deg <= q0.fraction_below_15deg);
     assert_eq!(m.masses(), &masses0[..], "masses stay with their nodes");
     assert_eq!(m.masses().iter().sum::<f64>(), mass0);
+    // Momentum: conserved to round-off.
+    let p1 = momentum(&m);
+    let scale = m
+        .masses()
+        .iter()
+        .zip(m.velocities())
+        .map(|(mj, v)| mj * v[0].abs().max(v[1].abs()))
+        .sum::<f64>();
+    let dp = (p1[0] - p0[0]).abs().max((p1[1] - p0[1]).abs());
+    println!(
+        "momentum before {p0:?}, after {p1:?}: change {:.2e} of Σ m|v|",
+        dp / scale
+    );
+    assert!(
+        dp <= 1e-12 * scale,
+        "momentum changed by {dp} ({p0:?} -> {p1:?})"
+    );
+    // The linear field: exact at the nodes that did not move; at the moved
+    // ones, exact but for one uniform velocity change, the one that gives
+    // back the momentum the interpolation of the field at the moved mass
+    // centre changed: Σ_moved m (v(x') − v(x)) / Σ_moved m.
+    let moved: Vec<usize> = (0..n).filter(|&j| m.positions()[j] != x0[j]).collect();
+    assert!(!moved.is_empty());
+    let m_moved: f64 = moved.iter().map(|&j| m.masses()[j]).sum();
+    let mut shift = [0.0; 2];
+    for &j in &moved {
+        let (a, b) = (lin(m.positions()[j]), lin(x0[j]));
+        for d in 0..2 {
+            shift[d] += m.masses()[j] * (a[d] - b[d]) / m_moved;
+        }
+    }
     let mut err: f64 = 0.0;
     for j in 0..n {
-        let e = lin(m.positions()[j]);
+        let mut e = lin(m.positions()[j]);
+        if moved.contains(&j) {
+            e = [e[0] - shift[0], e[1] - shift[1]];
+        }
         let v = m.velocities()[j];
         err = err.max((v[0] - e[0]).abs()).max((v[1] - e[1]).abs());
         let s = m.stress(j);
@@ -88,7 +131,15 @@ fn cpt_smoothing_improves_the_mesh_and_transfers_linear_fields_exactly() {
             assert!((s[k] - want[k]).abs() < 1e-6, "stress at node {j}: {s:?}");
         }
     }
-    println!("max error of the transferred linear velocity field: {err:e} m/s");
+    println!(
+        "uniform velocity change of the {} moved nodes: {shift:?} m/s; max error of the \
+         transferred linear velocity field beside it: {err:e} m/s",
+        moved.len()
+    );
+    assert!(
+        shift[0] != 0.0 || shift[1] != 0.0,
+        "the moved mass centre moved"
+    );
     assert!(err < 1e-12, "linear field transferred exactly ({err})");
     assert_eq!(m.optimisations(), 1);
 }

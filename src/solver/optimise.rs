@@ -4,7 +4,10 @@
 //! the new positions, and re-integration of the stress.
 //!
 //! Masses stay attached to their nodes (constant per node), so the total mass
-//! is conserved exactly.
+//! is conserved exactly. The linear momentum too, to round-off: the moved
+//! nodes' interpolated velocities get one uniform change per direction that
+//! gives back what the interpolation changed (a linear velocity field is
+//! transferred exactly up to that change).
 
 use super::Model;
 use crate::error::{Error, Result};
@@ -148,6 +151,45 @@ impl Model {
                 self.optimisation_failures += 1;
             }
         }
+    }
+
+    /// Gives the nodes marked `moved` one uniform velocity change per
+    /// direction (over those whose velocity in it is free, by mass) so that
+    /// the total momentum is that of the velocities `old_v`. Fails (and
+    /// changes nothing) when the momentum or the kinetic energy is not a
+    /// finite number.
+    fn restore_momentum(&mut self, old_v: &[[f64; 2]], moved: &[bool]) -> Result<()> {
+        let mut change = [0.0; 2];
+        let mut mass = [0.0; 2];
+        let mut kinetic = 0.0;
+        for (j, &mj) in self.mass.iter().enumerate() {
+            for d in 0..2 {
+                change[d] += mj * (self.v[j][d] - old_v[j][d]);
+                if moved[j] && !self.prescribed[j][d] {
+                    mass[d] += mj;
+                }
+            }
+            kinetic += 0.5 * mj * (self.v[j][0].powi(2) + self.v[j][1].powi(2));
+        }
+        if !(change.iter().all(|c| c.is_finite()) && kinetic.is_finite()) {
+            return Err(Error::invalid(format!(
+                "mesh optimisation: the transferred velocities have no finite momentum or \
+                 kinetic energy (momentum change [{}, {}] N s/m, kinetic energy {kinetic} J/m)",
+                change[0], change[1]
+            )));
+        }
+        for d in 0..2 {
+            if mass[d] <= 0.0 || change[d] == 0.0 {
+                continue;
+            }
+            let dv = change[d] / mass[d];
+            for ((v, &m), p) in self.v.iter_mut().zip(moved).zip(&self.prescribed) {
+                if m && !p[d] {
+                    v[d] -= dv;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// How many times the mesh was optimised.
@@ -299,7 +341,6 @@ impl Model {
             }
             self.groups[g as usize].set_point_state(i as usize, &grad, &stress, &isv);
         }
-        // Re-integration of the stress and the new mesh.
         let restore = |m: &mut Model, e: Error| -> Error {
             m.groups = backup_groups.clone();
             m.u = old_u.clone();
@@ -307,6 +348,16 @@ impl Model {
             m.a = old_a.clone();
             e
         };
+        // Linear momentum: interpolating the moved nodes' velocities changes
+        // Σ m v by the interpolation error (a linear field too, unless the
+        // moved nodes' mass centre stays put); one uniform velocity change of
+        // the moved nodes, per direction over those whose velocity is free,
+        // gives it back (to round-off).
+        let moved: Vec<bool> = (0..n).map(|j| x[j] != old_x[j]).collect();
+        if let Err(e) = self.restore_momentum(&old_v, &moved) {
+            return Err(restore(self, e));
+        }
+        // Re-integration of the stress and the new mesh.
         let dt = self.dt;
         for gi in 0..self.groups.len() {
             if let Err(f) = self.groups[gi].reintegrate(dt) {
