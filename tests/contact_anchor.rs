@@ -15,6 +15,11 @@
 //! Boundaries: x = 0 and x = W rollers (vx = 0), base fixed.
 //!
 //! # Measured (Nc = mean resistance of the last 20 % of the pull / su)
+//! With the triangles inside the anchor dropped from the mesh (the current
+//! code): CI set-up 4.87 (1061 nodes, 1.6 %, KE / work 4.6e-2, 3.7e-3),
+//! fine 4.68 (4101 nodes, 2.8 %, 4.3e-2, 3.5e-3). Before, when the mesh kept
+//! 3 triangles of soil inside the anchor at h = 0.1 m:
+//!
 //! | set-up | nodes | Nc | last 20 % spread | KE / internal work (max after 0.01 B, end) |
 //! | --- | --- | --- | --- | --- |
 //! | CI: h 0.1, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 1061 | 4.73 | 2.3 % | 4.8e-2, 4.1e-3 |
@@ -25,8 +30,8 @@
 //! | fine: h 0.05, 2.5 m × 4 m, 0.1 m/s to 0.08 m | 4101 | 4.71 | 2.4 % | 4.3e-2, 3.8e-3 |
 //! | paper's (`examples/anchor.toml`): h 0.1, 4 m × 5 m, 0.02 m/s for 5 s | 2086 | 4.72 (peak 4.81) | 1.3 % | 1.0e-2, 2.4e-4 |
 //!
-//! Nc is converged in the node spacing (4.73 at h = 0.1 m, 4.71 at 0.05 m)
-//! and in the domain size, below the paper's 5.1 (which the paper calls
+//! Nc was converged in the node spacing (4.73 at h = 0.1 m, 4.71 at 0.05 m;
+//! now 4.87 and 4.68) and in the domain size, below the paper's 5.1 (which the paper calls
 //! slightly above Song et al.'s value for a thinner anchor). What matters is
 //! the corner node of the anchor's top face (where it meets the side face):
 //! it is carried by the top face (`src/solver/contact.rs`, vertex rule).
@@ -325,11 +330,70 @@ fn anchor_full() {
     check(&p);
 }
 
-/// The issue's criterion 4.5 ≤ Nc ≤ 5.8 at h = 0.05 m (Nc = 4.71).
+/// The issue's criterion 4.5 ≤ Nc ≤ 5.8 at h = 0.05 m (Nc = 4.68).
 #[test]
 #[ignore]
 fn anchor_fine() {
     let p = pull(Setup { h: 0.05, ..COARSE });
     report("fine", &p);
     check(&p);
+}
+
+/// No soil inside the rigid anchor on the first mesh (issue "Contact",
+/// item 2): `examples/anchor.toml`'s node set has the anchor as a notch, but
+/// the last column of the notch (0.4 ≤ x ≤ 0.5) is one spacing wide, and
+/// its triangles pass the alpha filter (circumradius 0.71 h): without the
+/// body they are kept, a "tooth" of soil inside the anchor. With the body,
+/// no kept triangle has its centroid inside the anchor or an edge through
+/// it (checked here by sampling each edge, independently of the mesh's own
+/// test), and no node is left without a triangle.
+#[test]
+fn anchor_first_mesh_holds_no_soil_inside_the_anchor() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/anchor.toml");
+    let s = nspfem::io::scenario::Scenario::load(&path).unwrap();
+    let mut m = s.build().unwrap();
+    m.prepare().unwrap();
+    let h = 0.1;
+    // The anchor, shrunk by the mesh's tolerance (5 % of h).
+    let tol = nspfem::mesh::EXCLUSION_TOLERANCE * h;
+    let inside =
+        |p: [f64; 2]| p[0] > -0.5 + tol && p[0] < 0.5 - tol && p[1] > 1.8 + tol && p[1] < 2.0 - tol;
+    let through = |x: &[[f64; 2]], t: &[u32; 3]| -> bool {
+        let p = t.map(|v| x[v as usize]);
+        let c = [
+            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+        ];
+        inside(c)
+            || (0..3).any(|e| {
+                let (a, b) = (p[e], p[(e + 1) % 3]);
+                (1..20).any(|k| {
+                    let s = k as f64 / 20.0;
+                    inside([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])])
+                })
+            })
+    };
+    let x = m.positions().to_vec();
+    let bad: Vec<[u32; 3]> = m
+        .mesh()
+        .triangles()
+        .iter()
+        .filter(|t| through(&x, t))
+        .copied()
+        .collect();
+    assert!(bad.is_empty(), "kept triangles inside the anchor: {bad:?}");
+    assert!((0..x.len()).all(|j| !m.mesh().is_isolated(j)));
+    // The same nodes without the body: the tooth.
+    let plain = nspfem::mesh::Mesh::build(&x, h, 1.0).unwrap();
+    let tooth = plain.triangles().iter().filter(|t| through(&x, t)).count();
+    eprintln!(
+        "anchor's first mesh: {} kept triangles, none inside the anchor; {} inside it \
+         without the body",
+        m.mesh().triangles().len(),
+        tooth
+    );
+    assert!(
+        tooth > 0,
+        "the node set alone has no triangle inside the anchor"
+    );
 }

@@ -10,26 +10,27 @@
 //! scratch at a fraction of its cost; spade triangulates when the repair
 //! cannot.
 //!
-//! # Storage of `B̃_j`
-//! `B̃_j` couples node `j` to the nodes of its patch only (the nodes of the kept
-//! triangles around `j`, `j` included). It is stored CSR-like: for node `j` the
-//! entries `patch_offsets[j]..patch_offsets[j+1]` of [`Mesh::patch_nodes`] are the
-//! neighbour indices and the same entries of [`Mesh::patch_grad`] are the 3×2
-//! blocks. A block of the constant-strain triangle has the shape
+//! # `B̃_j` without storing it
+//! `B̃_j` couples node `j` to the nodes of its patch only (the nodes of the
+//! kept triangles around `j`, `j` included; [`Mesh::patch`]). Since
+//! `Ã_j B̃_j = Σ_k (A_k/3) B_k` over the triangles `k` of node `j`, the strain
+//! increment of node `j` and the internal force of node `i` are sums over
+//! the node's own triangles ([`Mesh::strain_increments`],
+//! [`Mesh::internal_forces`]): the mesh keeps the node → triangle lists and
+//! the positions of its rebuild, and [`Mesh::patch_gradients`] gives the
+//! `[gx, gy]` of the 3×2 blocks of `B̃_j` on demand. All buffers are kept
+//! between rebuilds and refilled.
 //!
-//! ```text
-//!   | gx  0  |
-//!   | 0   gy |
-//!   | gy  gx |
-//! ```
-//!
-//! so it is stored as its two distinct entries `[gx, gy]` (the smoothed shape
-//! function gradient). All buffers are kept between rebuilds and refilled.
+//! # Regions without material
+//! Closed polygons set by [`Mesh::set_excluded_regions`] (the solver's closed
+//! rigid bodies) hold no kept triangle (`exclusion.rs`).
 
+mod exclusion;
 mod quality;
 mod repair;
 mod triangulation;
 
+pub use exclusion::TOLERANCE as EXCLUSION_TOLERANCE;
 pub use quality::MeshQuality;
 pub use triangulation::{close_pair, duplicate_nodes};
 
@@ -84,6 +85,9 @@ pub struct Mesh {
     /// The node positions of the last rebuild (the configuration the
     /// strain and force operators refer to), m.
     positions: Vec<[f64; 2]>,
+    /// Closed polygons that hold no kept triangle.
+    #[serde(skip)]
+    exclusions: Vec<exclusion::Region>,
     /// Per chunk of [`Mesh::alpha_filter`]: where its kept triangles start,
     /// its smallest altitude and that triangle (scratch).
     #[serde(skip)]
@@ -324,6 +328,27 @@ impl Mesh {
         }
     }
 
+    /// Closed polygons whose interiors hold no material (the closed rigid
+    /// bodies), each as its points and a translation, m: from the next
+    /// rebuild on, the alpha filter also drops every triangle inside one or
+    /// passing through its boundary (`exclusion.rs`, tolerance
+    /// [`EXCLUSION_TOLERANCE`] h). Replaces the previous regions, reusing
+    /// their buffers.
+    pub fn set_excluded_regions<'a>(
+        &mut self,
+        regions: impl IntoIterator<Item = (&'a [[f64; 2]], [f64; 2])>,
+    ) {
+        let mut k = 0;
+        for (points, offset) in regions {
+            if k == self.exclusions.len() {
+                self.exclusions.push(exclusion::Region::default());
+            }
+            self.exclusions[k].set(points, offset);
+            k += 1;
+        }
+        self.exclusions.truncate(k);
+    }
+
     /// [`Mesh::rebuild`], returning the wall time of the triangulation and of
     /// the rest (alpha filter, boundary, `Ã`, `B̃`).
     pub fn rebuild_timed(
@@ -355,6 +380,13 @@ impl Mesh {
         self.delaunay_keep.resize(tris.len(), false);
         self.filter_chunks.clear();
         self.filter_chunks.resize(nc + 1, (0, f64::INFINITY, 0));
+        let (exclusions, tol) = (&self.exclusions, exclusion::TOLERANCE * self.spacing);
+        let excluded = |t: &[u32; 3]| {
+            !exclusions.is_empty() && {
+                let p = [x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]];
+                exclusions.iter().any(|e| e.excludes(&p, tol))
+            }
+        };
         // Per chunk: the filter, the number kept, their smallest altitude
         // and (within the chunk's kept ones) the first that has it.
         let count = |(keep, t): (&mut [bool], &[[u32; 3]]), c: &mut (usize, f64, usize)| {
@@ -367,7 +399,7 @@ impl Mesh {
                 } else {
                     f64::INFINITY
                 };
-                *k = a > MIN_TRIANGLE_AREA && r < r_max;
+                *k = a > MIN_TRIANGLE_AREA && r < r_max && !excluded(t);
                 if *k {
                     let hm = 2.0 * a / l[0].max(l[1]).max(l[2]);
                     if hm < h_min {

@@ -748,6 +748,16 @@ impl RigidBodies {
         Ok(self.bodies.len() - 1)
     }
 
+    /// Takes back the last [`RigidBodies::add`] (a body the model refused
+    /// after adding it).
+    pub(crate) fn remove_last(&mut self) {
+        self.bodies.pop();
+        self.reactions.pop();
+        self.next_reactions.pop();
+        self.impulses.pop();
+        self.next_impulses.pop();
+    }
+
     /// The bodies.
     pub fn bodies(&self) -> &[RigidBody] {
         &self.bodies

@@ -195,6 +195,18 @@ const NONE: u32 = u32::MAX;
 /// Nodes closer than this fraction of the spacing are refused.
 pub const CLOSE_NODES: f64 = 1e-6;
 
+/// The closed rigid bodies at time `t` as `mesh`'s regions without
+/// material (for its next rebuild).
+fn exclude_bodies(mesh: &mut Mesh, bodies: &contact::RigidBodies, t: f64) {
+    mesh.set_excluded_regions(
+        bodies
+            .bodies()
+            .iter()
+            .filter(|b| b.closed())
+            .map(|b| (b.reference_points(), b.displacement(t))),
+    );
+}
+
 impl Model {
     /// Creates a model of the nodes `x` (m) with node spacing `spacing` (m)
     /// and alpha-shape parameter `alpha` (`None`: 1.5).
@@ -1062,7 +1074,9 @@ impl Model {
         }
         let t3 = Instant::now();
         self.times.integration += t3 - t2;
-        // 4: new mesh, internal forces from the new stresses.
+        // 4: new mesh (with the closed rigid bodies where they are at the
+        // end of the step), internal forces from the new stresses.
+        exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time + dt);
         let mt = self
             .mesh_next
             .rebuild_timed(
@@ -1493,7 +1507,37 @@ impl Model {
                 });
             }
         }
-        self.rigid_bodies.add(body, self.time)
+        let closed = body.closed();
+        let k = self.rigid_bodies.add(body, self.time)?;
+        // No material inside a closed body from the first mesh on: an
+        // unprepared model's mesh is rebuilt without the triangles in it (a
+        // prepared one's from its next step on).
+        if closed && !self.prepared {
+            exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time);
+            let rebuilt = self.mesh_next.rebuild(&self.x, self.spacing, self.alpha);
+            let isolated = (0..self.x.len()).find(|&j| self.mesh_next.is_isolated(j));
+            let failure = match (rebuilt, isolated) {
+                (Err(e), _) => Some(e),
+                (Ok(()), Some(j)) => Some(Error::Node {
+                    node: j,
+                    what: format!(
+                        "at ({}, {}) is left in no triangle once the material inside the \
+                         closed rigid body `{}` is removed",
+                        self.x[j][0],
+                        self.x[j][1],
+                        self.rigid_bodies.bodies()[k].name()
+                    ),
+                }),
+                (Ok(()), None) => None,
+            };
+            if let Some(e) = failure {
+                self.rigid_bodies.remove_last();
+                return Err(e);
+            }
+            std::mem::swap(&mut self.mesh, &mut self.mesh_next);
+            exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time);
+        }
+        Ok(k)
     }
     /// The rigid bodies, their contact state and reactions.
     pub fn rigid_bodies(&self) -> &contact::RigidBodies {

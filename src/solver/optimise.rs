@@ -374,6 +374,7 @@ impl Model {
             }
         }
         let h_before = self.mesh.h_min();
+        super::exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time);
         if let Err(e) = self.mesh_next.rebuild(&x, self.spacing, self.alpha) {
             self.trial_outcome(self.groups.len(), false);
             return Err(restore(self, e));
