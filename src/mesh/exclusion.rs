@@ -32,22 +32,13 @@ impl Region {
         self.points.clear();
         self.points.extend_from_slice(points);
         self.offset = offset;
-        let mut b = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
+        let b = super::repair::bbox(points);
+        self.bbox = [
+            b[0] + offset[0],
+            b[1] + offset[1],
+            b[2] + offset[0],
+            b[3] + offset[1],
         ];
-        for p in points {
-            let q = [p[0] + offset[0], p[1] + offset[1]];
-            b = [
-                b[0].min(q[0]),
-                b[1].min(q[1]),
-                b[2].max(q[0]),
-                b[3].max(q[1]),
-            ];
-        }
-        self.bbox = b;
     }
 
     /// Vertex `k` of the translated polygon.

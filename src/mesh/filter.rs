@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::{edge_lengths, signed_area, Mesh, MIN_TRIANGLE_AREA, PAR_MIN};
+use super::{area_lengths_circumradius, signed_area, Mesh, MIN_TRIANGLE_AREA, PAR_MIN};
 
 impl Mesh {
     /// Alpha-shape filter: keeps the Delaunay triangles whose circumradius is
@@ -31,13 +31,7 @@ impl Mesh {
         let count = |(keep, t): (&mut [bool], &[[u32; 3]]), c: &mut (usize, f64, usize)| {
             let (mut kept, mut h_min, mut at) = (0, f64::INFINITY, 0);
             for (k, t) in keep.iter_mut().zip(t) {
-                let a = signed_area(x, t);
-                let l = edge_lengths(x, t);
-                let r = if a > 0.0 {
-                    l[0] * l[1] * l[2] / (4.0 * a)
-                } else {
-                    f64::INFINITY
-                };
+                let (a, l, r) = area_lengths_circumradius(x, t);
                 *k = a > MIN_TRIANGLE_AREA && r < r_max && !excluded(t);
                 if *k {
                     let hm = 2.0 * a / l[0].max(l[1]).max(l[2]);

@@ -529,6 +529,13 @@ fn edge_lengths(x: &[[f64; 2]], t: &[u32; 3]) -> [f64; 3] {
 
 /// Area and circumradius `R = abc / (4A)` of triangle `t`.
 pub fn area_circumradius(x: &[[f64; 2]], t: &[u32; 3]) -> (f64, f64) {
+    let (a, _, r) = area_lengths_circumradius(x, t);
+    (a, r)
+}
+
+/// Signed area, edge lengths and circumradius (infinite unless the area is
+/// positive) of triangle `t`.
+fn area_lengths_circumradius(x: &[[f64; 2]], t: &[u32; 3]) -> (f64, [f64; 3], f64) {
     let a = signed_area(x, t);
     let l = edge_lengths(x, t);
     let r = if a > 0.0 {
@@ -536,5 +543,5 @@ pub fn area_circumradius(x: &[[f64; 2]], t: &[u32; 3]) -> (f64, f64) {
     } else {
         f64::INFINITY
     };
-    (a, r)
+    (a, l, r)
 }

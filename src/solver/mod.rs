@@ -1535,7 +1535,6 @@ impl Model {
                 return Err(e);
             }
             std::mem::swap(&mut self.mesh, &mut self.mesh_next);
-            exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time);
         }
         Ok(k)
     }
