@@ -16,7 +16,6 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::process::Command;
 
 use nspfem::mesh::{Mesh, DEFAULT_FLIP_HYSTERESIS};
 
@@ -34,28 +33,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// CGAL's rebuild time of `x` (s): median, min, max of `repeat` rebuilds.
 fn cgal_rebuild_seconds(exe: &Path, x: &[[f64; 2]], h: f64, repeat: usize) -> [f64; 3] {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cgal");
-    let input = dir.join(format!("speed.{}.in", std::process::id()));
-    let output = dir.join(format!("speed.{}.out", std::process::id()));
-    {
-        let f = std::fs::File::create(&input).expect("create the reference input");
-        let mut w = std::io::BufWriter::new(f);
-        writeln!(w, "{} {:e} {:e}", x.len(), h, 1.5).unwrap();
-        for p in x {
-            writeln!(w, "{:e} {:e}", p[0], p[1]).unwrap();
-        }
-        w.flush().unwrap();
-    }
-    let st = Command::new(exe)
-        .arg(&input)
-        .arg(&output)
-        .arg(repeat.to_string())
-        .status()
-        .expect("run the CGAL reference");
-    assert!(st.success(), "the CGAL reference failed");
-    let text = std::fs::read_to_string(&output).expect("read the reference output");
-    let _ = std::fs::remove_file(&input);
-    let _ = std::fs::remove_file(&output);
+    let text = cgal_build::run(exe, "speed", x, h, 1.5, Some(repeat));
     let line = text
         .lines()
         .find_map(|l| l.strip_prefix("seconds "))

@@ -16,9 +16,7 @@
 //! the boundary flags must be identical.
 
 use std::collections::{BTreeMap, HashMap};
-use std::io::Write;
 use std::path::Path;
-use std::process::Command;
 use std::time::Instant;
 
 use nspfem::mesh::Mesh;
@@ -182,29 +180,7 @@ struct RefMesh {
 }
 
 fn run_reference(exe: &Path, name: &str, x: &[[f64; 2]], h: f64, alpha: f64) -> RefMesh {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cgal");
-    let input = dir.join(format!("{name}.{}.in", std::process::id()));
-    let output = dir.join(format!("{name}.{}.out", std::process::id()));
-    {
-        let f = std::fs::File::create(&input).expect("create the reference input");
-        let mut w = std::io::BufWriter::new(f);
-        // `{:e}` prints the shortest decimal that round-trips exactly.
-        writeln!(w, "{} {:e} {:e}", x.len(), h, alpha).unwrap();
-        for p in x {
-            writeln!(w, "{:e} {:e}", p[0], p[1]).unwrap();
-        }
-        w.flush().unwrap();
-    }
-    let st = Command::new(exe)
-        .arg(&input)
-        .arg(&output)
-        .status()
-        .expect("run the CGAL reference");
-    assert!(st.success(), "the CGAL reference failed on {name}");
-    let text = std::fs::read_to_string(&output).expect("read the reference output");
-    let _ = std::fs::remove_file(&input);
-    let _ = std::fs::remove_file(&output);
-    parse_reference(&text)
+    parse_reference(&cgal_build::run(exe, name, x, h, alpha, None))
 }
 
 fn parse_reference(text: &str) -> RefMesh {

@@ -86,3 +86,40 @@ pub fn reference_exe() -> Option<&'static Path> {
         }
     }
 }
+
+/// Runs the reference program `exe` on the nodes `x` (spacing `h`, alpha
+/// parameter `alpha`), with `repeat` timed rebuilds when given; returns its
+/// output. Its files, named after `name` and this process, are removed.
+pub fn run(
+    exe: &Path,
+    name: &str,
+    x: &[[f64; 2]],
+    h: f64,
+    alpha: f64,
+    repeat: Option<usize>,
+) -> String {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cgal");
+    let input = dir.join(format!("{name}.{}.in", std::process::id()));
+    let output = dir.join(format!("{name}.{}.out", std::process::id()));
+    {
+        let f = std::fs::File::create(&input).expect("create the reference input");
+        let mut w = std::io::BufWriter::new(f);
+        // `{:e}` prints the shortest decimal that round-trips exactly.
+        writeln!(w, "{} {:e} {:e}", x.len(), h, alpha).unwrap();
+        for p in x {
+            writeln!(w, "{:e} {:e}", p[0], p[1]).unwrap();
+        }
+        w.flush().unwrap();
+    }
+    let mut cmd = Command::new(exe);
+    cmd.arg(&input).arg(&output);
+    if let Some(r) = repeat {
+        cmd.arg(r.to_string());
+    }
+    let st = cmd.status().expect("run the CGAL reference");
+    assert!(st.success(), "the CGAL reference failed on {name}");
+    let text = std::fs::read_to_string(&output).expect("read the reference output");
+    let _ = std::fs::remove_file(&input);
+    let _ = std::fs::remove_file(&output);
+    text
+}
