@@ -46,7 +46,8 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 /// asked).
 /// Version 5: the mesh keeps its node positions and no longer the `B̃`
 /// gradients or their transposed positions.
-pub const FORMAT_VERSION: u32 = 5;
+/// Version 6: the node insertion and removal settings and counts.
+pub const FORMAT_VERSION: u32 = 6;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

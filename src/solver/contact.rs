@@ -999,6 +999,26 @@ impl RigidBodies {
     }
 
     /// Makes the state of the last [`RigidBodies::correct`] current.
+    /// Renumbers the nodes' contact state after node insertion and removal:
+    /// new node `k` takes the state of old node `from[k]`, or none (a new
+    /// node: not in contact until the next step's correction finds it).
+    pub(crate) fn remap_nodes(&mut self, from: &[Option<usize>]) {
+        fn remap<T: Copy>(v: &mut Vec<T>, from: &[Option<usize>], none: T) {
+            if v.is_empty() {
+                return;
+            }
+            *v = from
+                .iter()
+                .map(|f| f.and_then(|j| v.get(j).copied()).unwrap_or(none))
+                .collect();
+        }
+        remap(&mut self.a_c, from, [0.0; 2]);
+        remap(&mut self.a_c_body, from, NONE);
+        remap(&mut self.a_c_seg, from, NONE);
+        remap(&mut self.a_c_n, from, [0.0; 2]);
+        remap(&mut self.a_c_full, from, [0.0; 2]);
+    }
+
     pub(crate) fn commit(&mut self) {
         if self.bodies.is_empty() {
             return;

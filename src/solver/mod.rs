@@ -6,12 +6,17 @@
 //! buffers and a second mesh, and swaps them in only when the step is
 //! complete. A behaviour failure is retried with a smaller time step.
 
+mod adapt;
 pub mod checkpoint;
 pub mod contact;
 mod optimise;
 pub mod stabilisation;
 mod timing;
 
+pub use adapt::{
+    AdaptationOptions, AdaptationReport, NodeOrigin, RECOMMENDED_INSERT_LENGTH,
+    RECOMMENDED_REMOVE_LENGTH,
+};
 pub use optimise::{OptimisationOptions, OptimisationReport};
 pub use stabilisation::StabilisationOptions;
 pub use timing::PhaseTimes;
@@ -171,6 +176,18 @@ pub struct Model {
     optimisations: u64,
     optimisation_failures: u64,
     last_optimisation_step: u64,
+    /// Node insertion and removal (off by default).
+    adaptation: AdaptationOptions,
+    insertions: u64,
+    removals: u64,
+    adaptation_failures: u64,
+    rebalances: u64,
+    /// The least CFL time step since the first step, s.
+    dt_least: f64,
+    /// Where every node came from in the last adaptation that changed the
+    /// nodes (not saved in checkpoints).
+    #[serde(skip)]
+    node_origins: Vec<NodeOrigin>,
     rigid_bodies: contact::RigidBodies,
     /// Stabilisation of the nodal integration (plain NSPFEM by default).
     stabilisation: StabilisationOptions,
@@ -300,6 +317,13 @@ impl Model {
             optimisations: 0,
             optimisation_failures: 0,
             last_optimisation_step: 0,
+            adaptation: AdaptationOptions::default(),
+            insertions: 0,
+            removals: 0,
+            adaptation_failures: 0,
+            rebalances: 0,
+            dt_least: f64::INFINITY,
+            node_origins: Vec::new(),
             rigid_bodies: contact::RigidBodies::default(),
             stabilisation: StabilisationOptions::default(),
             x_ref: Vec::new(),
@@ -689,11 +713,34 @@ impl Model {
 
     fn cfl_dt(&self, mesh: &Mesh) -> f64 {
         let c = self.wave_speed().0;
-        let dt = self.options.cfl * self.stabilisation.dt_factor() * mesh.h_min() / c;
+        let mut dt = self.options.cfl * self.stabilisation.dt_factor() * mesh.h_min() / c;
+        if self.adaptation.enabled() {
+            dt *= self.lumped_density_factor(mesh);
+        }
         match self.options.dt_max {
             Some(m) => dt.min(m),
             None => dt,
         }
+    }
+
+    /// `√(min(1, m_j / (ρ_j A_j)))`, least over the nodes with a smoothing
+    /// area `A_j`: the time step's factor for nodes lighter than their
+    /// material's density over their domain. A node's mass is fixed while
+    /// its domain grows (a dilating flow); without adaptation the altitudes
+    /// grow with it and the CFL bound stays safe, but inserted nodes bring
+    /// the altitudes back to `h` at the lower density, whose wave speed is
+    /// higher (`c ∝ 1/√ρ`).
+    fn lumped_density_factor(&self, mesh: &Mesh) -> f64 {
+        let areas = mesh.smoothing_areas();
+        let mut least: f64 = 1.0;
+        for (j, (&m, &a)) in self.mass.iter().zip(areas).enumerate() {
+            let (g, i) = self.node_group[j];
+            if a > 0.0 && g != NONE {
+                let rho = self.groups[g as usize].density(i as usize);
+                least = least.min(m / (rho * a));
+            }
+        }
+        least.sqrt()
     }
 
     /// Checks that every node has a material and computes the initial
@@ -748,6 +795,7 @@ impl Model {
         self.dt = self.cfl_dt(&self.mesh);
         if self.steps == 0 {
             self.dt0 = self.dt;
+            self.dt_least = self.dt;
         }
         self.prepared = true;
         Ok(())
@@ -765,13 +813,13 @@ impl Model {
         if self.prepared {
             return call(self);
         }
-        let before = (self.a.clone(), self.dt, self.dt0);
+        let before = (self.a.clone(), self.dt, self.dt0, self.dt_least);
         let steps = self.steps;
         let result = self.prepare().and_then(|()| call(self));
         // A call that completed steps before failing (`advance_to`) leaves
         // the model at its last completed step, prepared.
         if result.is_err() && self.steps == steps {
-            (self.a, self.dt, self.dt0) = before;
+            (self.a, self.dt, self.dt0, self.dt_least) = before;
             self.prepared = false;
         }
         result
@@ -969,7 +1017,9 @@ impl Model {
             }
         }
         self.commit(dt);
+        self.maybe_adapt();
         self.maybe_optimise();
+        self.dt_least = self.dt_least.min(self.dt);
         Ok(StepInfo {
             dt,
             time: self.time,
@@ -1346,6 +1396,11 @@ impl Model {
     /// Time step of the next step, s (0 before [`Model::prepare`]).
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+    /// The least CFL time step the model has had since its first step
+    /// (after every step, adaptation and mesh optimisation), s.
+    pub fn dt_least(&self) -> f64 {
+        self.dt_least
     }
     /// Time step of the initial mesh, s.
     pub fn dt0(&self) -> f64 {
