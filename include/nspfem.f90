@@ -715,6 +715,35 @@ module nspfem
       integer(c_int64_t), intent(out) :: count
       integer(c_int) :: nspfem_model_optimisations
     end function
+    function nspfem_model_set_adaptation(model, insert_length, remove_length, interval) &
+        bind(c, name="nspfem_model_set_adaptation")
+      import :: c_int, c_ptr, c_double, c_int64_t
+      type(c_ptr), value :: model
+      real(c_double), value :: insert_length, remove_length
+      integer(c_int64_t), value :: interval
+      integer(c_int) :: nspfem_model_set_adaptation
+    end function
+    function nspfem_model_adapt_nodes(model, inserted, removed) bind(c, name="nspfem_model_adapt_nodes")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out), optional :: inserted, removed
+      integer(c_int) :: nspfem_model_adapt_nodes
+    end function
+    function nspfem_model_adaptation_counts(model, insertions, removals) &
+        bind(c, name="nspfem_model_adaptation_counts")
+      import :: c_int, c_ptr, c_int64_t
+      type(c_ptr), value :: model
+      integer(c_int64_t), intent(out) :: insertions, removals
+      integer(c_int) :: nspfem_model_adaptation_counts
+    end function
+    function nspfem_model_node_origin(model, node, kind, a, b) bind(c, name="nspfem_model_node_origin")
+      import :: c_int, c_ptr, c_size_t, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: node
+      integer(c_int32_t), intent(out) :: kind
+      integer(c_size_t), intent(out) :: a, b
+      integer(c_int) :: nspfem_model_node_origin
+    end function
 
     function nspfem_strlen(s) bind(c, name="strlen")
       import :: c_ptr, c_size_t

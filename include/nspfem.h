@@ -411,6 +411,55 @@ extern "C" {
 const char *nspfem_version(void);
 
 /**
+ * Sets the node insertion and removal, checked after every `interval`
+ * steps (≥ 1): a node is inserted on an edge of a kept triangle longer
+ * than `insert_length` × the spacing (0: never; otherwise in (1, 2 alpha)
+ * and above twice `remove_length`; 1.8 recommended), and two nodes closer
+ * than `remove_length` × the spacing are merged (0: never; below 1; 0.5
+ * recommended). Both 0 (the default): off. Mass and linear momentum are
+ * conserved to round-off. Node indices change when nodes are inserted or
+ * removed: query `nspfem_model_n_nodes` after every step and
+ * `nspfem_model_node_origin` for where a node came from. Refused
+ * (`NSPFEM_STATUS_INVALID_INPUT`) for a model with a behaviour integrated
+ * by the host. See the README, "Node insertion and removal".
+ */
+enum nspfem_status nspfem_model_set_adaptation(struct nspfem_model *model,
+                                               double insert_length,
+                                               double remove_length,
+                                               uint64_t interval);
+
+/**
+ * Inserts and removes nodes now, whatever the interval, and writes how
+ * many to `*inserted` and `*removed` (either may be NULL). On failure the
+ * model is as before.
+ */
+enum nspfem_status nspfem_model_adapt_nodes(struct nspfem_model *model,
+                                            size_t *inserted,
+                                            size_t *removed);
+
+/**
+ * Writes the numbers of nodes inserted and removed since the model was
+ * created to `*insertions` and `*removals`.
+ */
+enum nspfem_status nspfem_model_adaptation_counts(const struct nspfem_model *model,
+                                                  uint64_t *insertions,
+                                                  uint64_t *removals);
+
+/**
+ * Where node `node` came from in the last adaptation that changed the
+ * nodes: `*kind` 0 (kept: it was node `*a`; `*b` = `*a`), 1 (merged from
+ * nodes `*a` and `*b`, `*a` the heavier) or 2 (inserted on the edge of
+ * nodes `*a` and `*b`), numbered as before that adaptation. Before any
+ * adaptation (and after a restart from a checkpoint) every node is kept
+ * as itself.
+ */
+enum nspfem_status nspfem_model_node_origin(const struct nspfem_model *model,
+                                            size_t node,
+                                            int32_t *kind,
+                                            size_t *a,
+                                            size_t *b);
+
+/**
  * Creates the built-in behaviour named `name` and writes a new handle to
  * `*out`:
  * - `"elastic"`: isotropic linear elasticity; material properties

@@ -35,6 +35,7 @@
 pub mod panic;
 #[macro_use]
 mod macros;
+pub mod adapt;
 pub mod behaviour;
 pub mod checkpoint;
 pub mod contact;
@@ -45,6 +46,7 @@ pub mod model;
 pub mod query;
 pub mod stabilisation;
 
+pub use adapt::*;
 pub use behaviour::*;
 pub use checkpoint::*;
 pub use contact::*;

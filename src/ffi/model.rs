@@ -63,7 +63,7 @@ pub(crate) fn check_all_finite(name: &str, values: &[f64]) -> Result<(), Failure
     }
 }
 
-fn check_node(m: &Model, node: usize) -> Result<(), Failure> {
+pub(crate) fn check_node(m: &Model, node: usize) -> Result<(), Failure> {
     if node < m.n_nodes() {
         Ok(())
     } else {
