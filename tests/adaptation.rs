@@ -382,3 +382,49 @@ fn the_c_api_sets_runs_and_counts_the_adaptation() {
     nspfem_model_free(model);
     nspfem_behaviour_free(b);
 }
+
+#[test]
+fn a_restart_from_a_checkpoint_adapts_and_steps_bit_for_bit() {
+    let mut m = model("mises_voce");
+    let n = m.n_nodes();
+    // The block is pulled apart in x and squeezed in y: edges grow, nodes
+    // crowd.
+    for j in 0..n {
+        let p = m.positions()[j];
+        m.set_velocity(j, [20.0 * (p[0] - 0.5), -8.0 * (p[1] - 0.4)])
+            .unwrap();
+    }
+    m.set_adaptation_options(AdaptationOptions::recommended())
+        .unwrap();
+    for _ in 0..40 {
+        m.step().unwrap();
+    }
+    assert!(
+        m.insertions() > 0,
+        "the run inserted nodes before the checkpoint"
+    );
+    let bytes = m.to_checkpoint_bytes(&[]).unwrap();
+    let (mut r, _) = Model::from_checkpoint_bytes(&bytes, std::path::Path::new("memory")).unwrap();
+    let before = (m.insertions(), m.removals());
+    for _ in 0..80 {
+        m.step().unwrap();
+        r.step().unwrap();
+    }
+    println!(
+        "{} nodes; insertions, removals {before:?} -> ({}, {})",
+        m.n_nodes(),
+        m.insertions(),
+        m.removals()
+    );
+    assert!(
+        m.insertions() + m.removals() > before.0 + before.1,
+        "it adapted after the checkpoint"
+    );
+    assert_eq!(m.n_nodes(), r.n_nodes());
+    assert!(m.positions() == r.positions() && m.velocities() == r.velocities());
+    assert!(m.masses() == r.masses());
+    assert_eq!(
+        (m.insertions(), m.removals()),
+        (r.insertions(), r.removals())
+    );
+}
