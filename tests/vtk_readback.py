@@ -51,7 +51,7 @@ CASES = [
     ("rolling_stick.toml", 0.5, None, {}),
     ("anchor.toml", 0.5, None, {}),
     ("slope.toml", 0.5, None, {}),
-    ("column_collapse.toml", 0.2, "NSPFEM_OGS_LIB", {}),
+    ("column_collapse.toml", 0.5, "NSPFEM_OGS_LIB", {}),
     ("slope_mfront.toml", 0.2, "NSPFEM_VOCE_LIB", {}),
     ("vibration.toml", 4.0, None, {"vtk_compressor": "lzma"}),
     ("slope.toml", 0.5, None, {"vtk_compressor": "zlib", "vtk_precision": "float64"}),
@@ -208,10 +208,19 @@ def check_case(nspfem, scenario, end, out, output):
     last_name = os.path.join(out, sets[-1].get("file"))
     last = read_vtk(last_name)
     n = summary["nodes"]
+    # With node insertion and removal each frame has the nodes of its time
+    # (history.csv's `nodes` column).
+    adapted = "nodes" in header
+    n_at = {0: int(data[0, header.index("nodes")]) if adapted else n, -1: n}
+    if adapted:
+        check(int(data[-1, header.index("nodes")]) == n, "history.csv: last `nodes` is not the summary's")
+        ad = summary["adaptation"]
+        check(ad["enabled"] and ad["insertions"] + ad["removals"] > 0,
+              f"an adapting run inserted or removed nothing by t = {end} s: {ad}")
     expected = {"displacement": 3, "velocity": 3, "acceleration": 3, "stress": 6,
                 "strain": 6, "material": 1, "boundary": 1, "mass": 1, "smoothing_area": 1}
-    for frame, t in [(first, data[0, 0]), (last, data[-1, 0])]:
-        check(len(frame["points"]) == n, f"{len(frame['points'])} points, summary says {n}")
+    for frame, t, n in [(first, data[0, 0], n_at[0]), (last, data[-1, 0], n_at[-1])]:
+        check(len(frame["points"]) == n, f"{len(frame['points'])} points, expected {n}")
         check(frame["n_cells"] > 0 and frame["types"] == {vtk.VTK_TRIANGLE},
               f"cells: {frame['n_cells']}, types {frame['types']}")
         check(frame["conn"].max() < n, "connectivity out of range")
@@ -228,10 +237,15 @@ def check_case(nspfem, scenario, end, out, output):
         check(np.all(s[:, 4:] == 0.0) and np.all(e[:, 4:] == 0.0), "YZ or XZ != 0")
         check(np.all(e[:, 2] == 0.0), "plane strain: strain ZZ != 0")
         close(frame["time"], t, max(abs(t), 1e-12) * 1e4, "TimeValue")
-    # Lagrangian: displacement = position - first position.
+    n = n_at[-1]
+    # Lagrangian: displacement = position - first position (with adaptation
+    # the nodes are not the first frame's: checked on the kept ones by the
+    # Rust tests instead).
     scale_u = max(np.max(np.abs(last["points"][:, :2])), 1e-12)
-    close(last["arrays"]["displacement"][1][:, :2], last["points"][:, :2] - first["points"][:, :2],
-          scale_u * 5, "displacement against the positions")
+    if not adapted:
+        close(last["arrays"]["displacement"][1][:, :2],
+              last["points"][:, :2] - first["points"][:, :2],
+              scale_u * 5, "displacement against the positions")
     mass = last["arrays"]["mass"][1]
     close(mass.sum(), summary["total_mass"], summary["total_mass"], "total mass")
     v = last["arrays"]["velocity"][1]
@@ -253,6 +267,8 @@ def check_case(nspfem, scenario, end, out, output):
             continue
         if "material" in p:
             nodes = np.nonzero(last["arrays"]["material"][1] == materials.index(p["material"]))[0]
+        elif p.get("nodes", "all") == "all":
+            nodes = np.arange(n)
         else:
             nodes = node_set(scn, p.get("nodes", "all"), x0)
         vals, w = f[nodes], mass[nodes]

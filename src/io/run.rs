@@ -22,7 +22,9 @@ use crate::solver::Model;
 pub struct Probe {
     /// Column name.
     pub name: String,
-    nodes: Vec<usize>,
+    /// The probe's nodes (`None`: every node of the model at the time, as
+    /// many as node insertion and removal leave).
+    nodes: Option<Vec<usize>>,
     quantity: Quantity,
     reduce: Reduce,
     /// Factor applied to the value.
@@ -204,7 +206,7 @@ impl Probe {
                 )))
             }
         };
-        let nodes = match (&spec.material, &spec.nodes) {
+        let set = match (&spec.material, &spec.nodes) {
             (Some(_), Some(_)) => {
                 return Err(bad("give `nodes` or `material`, not both".into()));
             }
@@ -219,9 +221,14 @@ impl Probe {
                             .join(", ")
                     ))
                 })?;
-                s.node_set(m.nodes.as_deref().unwrap_or("all"), x)?
+                m.nodes.as_deref().unwrap_or("all")
             }
-            (None, n) => s.node_set(n.as_deref().unwrap_or("all"), x)?,
+            (None, n) => n.as_deref().unwrap_or("all"),
+        };
+        let nodes = if set == "all" {
+            None
+        } else {
+            Some(s.node_set(set, x)?)
         };
         Ok(Probe {
             name: spec.name.clone(),
@@ -231,6 +238,20 @@ impl Probe {
             scale: spec.scale,
             last: std::cell::Cell::new((f64::NAN, [0.0; 2], 0.0)),
         })
+    }
+
+    /// The probe's nodes in `m` now.
+    fn node_iter<'a>(&'a self, m: &Model) -> Box<dyn Iterator<Item = usize> + 'a> {
+        match &self.nodes {
+            Some(v) => Box::new(v.iter().copied()),
+            None => Box::new(0..m.n_nodes()),
+        }
+    }
+
+    /// Whether the probe reads a fixed subset of the nodes (which node
+    /// insertion and removal would renumber under it).
+    pub fn is_subset(&self) -> bool {
+        self.nodes.is_some()
     }
 
     /// The probe's value now.
@@ -269,23 +290,21 @@ impl Probe {
                 // Speed of the headmost node (largest x) of the set.
                 let x = m.positions();
                 let j = self
-                    .nodes
-                    .iter()
-                    .copied()
+                    .node_iter(m)
                     .max_by(|&a, &b| x[a][0].total_cmp(&x[b][0]))
                     .expect("node sets are not empty");
                 let v = m.velocities()[j];
                 (v[0] * v[0] + v[1] * v[1]).sqrt()
             }
             Quantity::Node(f) => {
-                let it = self.nodes.iter().map(|&j| f(m, j));
+                let it = self.node_iter(m).map(|j| f(m, j));
                 match self.reduce {
-                    Reduce::Mean => it.sum::<f64>() / self.nodes.len() as f64,
+                    Reduce::Mean => it.sum::<f64>() / self.node_iter(m).count() as f64,
                     Reduce::Sum => it.sum(),
                     Reduce::MassMean => {
                         let w = m.masses();
-                        let tot: f64 = self.nodes.iter().map(|&j| w[j]).sum();
-                        self.nodes.iter().map(|&j| w[j] * f(m, j)).sum::<f64>() / tot
+                        let tot: f64 = self.node_iter(m).map(|j| w[j]).sum();
+                        self.node_iter(m).map(|j| w[j] * f(m, j)).sum::<f64>() / tot
                     }
                     Reduce::Min => it.fold(f64::INFINITY, f64::min),
                     Reduce::Max => it.fold(f64::NEG_INFINITY, f64::max),
@@ -450,6 +469,8 @@ struct RunState {
     events_done: usize,
     /// Wall time of the run so far, s.
     wall_seconds: f64,
+    /// Peak kinetic energy over the outputs so far, J/m.
+    kinetic_peak: f64,
 }
 
 fn run_state_error(path: &Path, what: impl std::fmt::Display) -> Error {
@@ -530,7 +551,18 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         .collect::<Result<_>>()?;
     for (p, spec) in probes.iter().zip(&s.probes) {
         if spec.quantity == "equivalent_plastic_strain" {
-            check_plastic_strain(s, &model, &p.nodes, &format!("probes `{}`", p.name))?;
+            let nodes: Vec<usize> = p.node_iter(&model).collect();
+            check_plastic_strain(s, &model, &nodes, &format!("probes `{}`", p.name))?;
+        }
+        if p.is_subset() && model.adaptation_options().enabled() {
+            return Err(Error::Scenario {
+                path: s.path.clone(),
+                what: format!(
+                    "probes `{}`: a probe of a node set or material cannot be used with \
+                     [adaptation], which inserts, removes and renumbers nodes; probe all nodes",
+                    p.name
+                ),
+            });
         }
     }
     let refs: Vec<(usize, Expression)> = s
@@ -550,6 +582,12 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     }
     if s.output.mesh_quality {
         for c in ["min_altitude", "min_angle_deg", "fraction_below_15deg"] {
+            columns.push(c.to_string());
+        }
+    }
+    let adapting = model.adaptation_options().enabled();
+    if adapting {
+        for c in ["nodes", "insertions", "removals"] {
             columns.push(c.to_string());
         }
     }
@@ -573,6 +611,13 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         if s.output.mesh_quality {
             let q = m.mesh().quality(m.positions());
             row.extend([q.min_altitude, q.min_angle_deg, q.fraction_below_15deg]);
+        }
+        if adapting {
+            row.extend([
+                m.n_nodes() as f64,
+                m.insertions() as f64,
+                m.removals() as f64,
+            ]);
         }
         h.push(m.time(), &row);
         Ok(())
@@ -614,8 +659,11 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     };
     let mut events_done = 0;
     let mut wall_before = 0.0;
+    let kinetic_peak = std::cell::Cell::new(0.0_f64);
+    let mut at_rest: Option<f64> = None;
     match restored {
         None => {
+            kinetic_peak.set(model.kinetic_energy());
             record(&model, &mut history, &mut front_series)?;
             if !opts.no_vtk {
                 vtk.write(&model)?;
@@ -636,6 +684,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             snapshots = st.snapshots;
             events_done = st.events_done;
             wall_before = st.wall_seconds;
+            kinetic_peak.set(st.kinetic_peak);
             for (p, last) in probes.iter().zip(st.probe_last) {
                 p.last.set(last);
             }
@@ -671,6 +720,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             probe_last: probes.iter().map(|p| p.last.get()).collect(),
             events_done,
             wall_seconds: wall_before + wall.elapsed().as_secs_f64(),
+            kinetic_peak: kinetic_peak.get(),
         };
         let host = postcard::to_stdvec(&st)
             .map_err(|e| run_state_error(&checkpoint_path, format!("cannot be encoded: {e}")))?;
@@ -736,6 +786,15 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
             record(&model, &mut history, &mut front_series)?;
             if !opts.no_vtk {
                 vtk.write(&model)?;
+            }
+            let ke = model.kinetic_energy();
+            kinetic_peak.set(kinetic_peak.get().max(ke));
+            if let Some(r) = s.time.stop_at_rest {
+                if ke < r * kinetic_peak.get() {
+                    events_done = k + 1;
+                    at_rest = Some(model.time());
+                    break 'events;
+                }
             }
         } else {
             take_snapshot(&model, &mut snapshots);
@@ -933,6 +992,28 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         .map(|(n, t)| (n.to_string(), json!(t)))
         .collect();
     let total_mass: f64 = model.masses().iter().sum();
+    let adaptation = {
+        let a = model.adaptation_options();
+        json!({
+            "enabled": a.enabled(),
+            "insert_length_h": a.insert_length,
+            "remove_length_h": a.remove_length,
+            "interval_steps": a.interval,
+            "insertions": model.insertions(),
+            "removals": model.removals(),
+            "light_nodes_rebalanced": model.rebalances(),
+            "failures": model.adaptation_failures(),
+        })
+    };
+    let least = json!({
+        "seconds": model.dt_least(),
+        "over_dt_initial": model.dt_least() / model.dt0(),
+    });
+    let rest = json!({
+        "stop_at_rest": s.time.stop_at_rest,
+        "stopped_at": at_rest,
+        "kinetic_energy_peak_of_outputs": kinetic_peak.get(),
+    });
     let summary = json!({
         "scenario": s.path.display().to_string(),
         "title": s.title,
@@ -945,6 +1026,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "peak_resident_bytes_per_node": peak.map(|p| p as f64 / model.n_nodes() as f64),
         "dt_initial": model.dt0(),
         "dt_final": model.dt(),
+        "dt_least": least,
+        "rest": rest,
         "wave_speed": c,
         "wave_speed_source": format!("{src:?}"),
         "total_mass": total_mass,
@@ -967,6 +1050,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "snapshot_note": snapshot_note,
         "optimisations": model.optimisations(),
         "optimisation_failures": model.optimisation_failures(),
+        "adaptation": adaptation,
         "interrupted": stopped,
         "restarted_from": opts.restart.as_ref().map(|p| p.display().to_string()),
         "checkpoint": last_checkpoint.as_ref().map(|p| p.display().to_string()),

@@ -91,6 +91,9 @@ pub struct Scenario {
     /// Mesh optimisation.
     #[serde(default)]
     pub optimisation: Option<OptimisationSpec>,
+    /// Node insertion and removal (absent: off).
+    #[serde(default)]
+    pub adaptation: Option<AdaptationSpec>,
     /// Settling before the run (damped dynamics from which the run starts
     /// at rest, in equilibrium).
     #[serde(default)]
@@ -194,6 +197,11 @@ pub struct TimeSpec {
     /// (default false).
     #[serde(default)]
     pub objective_strain: bool,
+    /// Ends the run at the first output at which the kinetic energy has
+    /// fallen below this fraction of its peak over the outputs so far
+    /// (e.g. 0.01: a flow at rest); `end` stays the bound.
+    #[serde(default)]
+    pub stop_at_rest: Option<f64>,
 }
 
 fn default_cfl() -> f64 {
@@ -358,6 +366,23 @@ pub struct OptimisationSpec {
     /// Largest number of fixed-point iterations (default 20).
     #[serde(default)]
     pub max_iterations: Option<u32>,
+}
+
+/// `[adaptation]`: node insertion and removal (`crate::solver` adapt). An
+/// absent bound takes the recommended value (insertion above 1.8 h,
+/// removal below 0.5 h); 0 turns that half off.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptationSpec {
+    /// Insert a node on a kept edge longer than `insert_length · h`.
+    #[serde(default)]
+    pub insert_length: Option<f64>,
+    /// Merge two nodes closer than `remove_length · h`.
+    #[serde(default)]
+    pub remove_length: Option<f64>,
+    /// Look every `interval` steps (default 1).
+    #[serde(default)]
+    pub interval: Option<u64>,
 }
 
 /// `[stabilisation]`: the non-affine stabilisation of the nodal
@@ -1033,6 +1058,17 @@ impl Scenario {
                     .unwrap_or(0.0);
                 model.set_velocity(j, [vx, vy])?;
             }
+        }
+        // After the settling: the run adapts, the settling does not.
+        if let Some(a) = &self.adaptation {
+            let d = crate::solver::AdaptationOptions::recommended();
+            model
+                .set_adaptation_options(crate::solver::AdaptationOptions {
+                    insert_length: a.insert_length.unwrap_or(d.insert_length),
+                    remove_length: a.remove_length.unwrap_or(d.remove_length),
+                    interval: a.interval.unwrap_or(d.interval),
+                })
+                .map_err(|e| self.err(format!("[adaptation]: {e}")))?;
         }
         model.prepare()?;
         Ok((model, settled))
