@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import os
-from ctypes import byref, c_double, c_size_t, c_uint64, c_void_p
+from ctypes import byref, c_double, c_int32, c_size_t, c_uint64, c_void_p
 from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -433,6 +433,43 @@ class Model(FieldsMixin, RigidBodiesMixin):
         check(lib.nspfem_model_optimisations(self.handle, byref(n)), "nspfem_model_optimisations")
         return n.value
 
+    def set_adaptation(self, insert_length: float = 1.8, remove_length: float = 0.5,
+                       interval: int = 1) -> None:
+        """Node insertion and removal (README, "Node insertion and removal"):
+        a node on every kept edge longer than ``insert_length`` × h, two nodes
+        closer than ``remove_length`` × h merged (0 turns either off; both 0:
+        off), checked every ``interval`` steps. Mass and momentum are
+        conserved; node indices change, so :attr:`n_nodes` and every field
+        follow the nodes after each stepping call, and :meth:`node_origin`
+        says where a node came from."""
+        check(lib.nspfem_model_set_adaptation(
+            self.handle, A.as_float(insert_length, "insert_length"),
+            A.as_float(remove_length, "remove_length"), A.as_count(interval, "interval")),
+            "nspfem_model_set_adaptation")
+
+    def adapt_nodes(self) -> tuple[int, int]:
+        """Inserts and removes nodes now; returns ``(inserted, removed)``."""
+        ins, rem = c_size_t(), c_size_t()
+        self._run("nspfem_model_adapt_nodes", byref(ins), byref(rem))
+        return ins.value, rem.value
+
+    @property
+    def adaptation_counts(self) -> tuple[int, int]:
+        """``(insertions, removals)`` since the model was created."""
+        i, r = c_uint64(), c_uint64()
+        check(lib.nspfem_model_adaptation_counts(self.handle, byref(i), byref(r)),
+              "nspfem_model_adaptation_counts")
+        return i.value, r.value
+
+    def node_origin(self, node: int) -> tuple[str, int, int]:
+        """Where ``node`` came from in the last adaptation that changed the
+        nodes: ``("kept", j, j)``, ``("merged", i, j)`` or ``("inserted", i, j)``
+        (old indices)."""
+        k, a, b = c_int32(), c_size_t(), c_size_t()
+        check(lib.nspfem_model_node_origin(self.handle, A.as_count(node, "node"), byref(k),
+                                           byref(a), byref(b)), "nspfem_model_node_origin")
+        return ("kept", "merged", "inserted")[k.value], a.value, b.value
+
     def _run(self, fn: str, *args: Any) -> None:
         """A stepping call: attaches the Python exception behind a failure as its cause."""
         self._callback_error = None
@@ -443,6 +480,10 @@ class Model(FieldsMixin, RigidBodiesMixin):
             status = getattr(lib, fn)(h, *args)
         finally:
             self._busy = False
+            # Node insertion and removal (set_adaptation) change the nodes.
+            n = c_size_t()
+            if lib.nspfem_model_n_nodes(h, byref(n)) == 0:
+                self.n_nodes = n.value
         try:
             check(status, fn)
         except CancelledError as e:

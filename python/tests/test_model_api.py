@@ -299,3 +299,29 @@ def test_stabilisation_and_total_energy(elastic):
     assert m.stabilisation_energy() > 0.0
     total = m.total_energy()
     assert abs(total) <= 1e-2 * work, (total, work)
+
+
+def test_adaptation_changes_the_nodes_and_keeps_mass_and_momentum(elastic):
+    xy, h = block(11, 9, 0.1)
+    xy[xy[:, 0] > 0.55, 0] += 0.09  # a gap of 1.9 h: its edges are split
+    m = nspfem.Model(xy, h)
+    m.add_material("block", elastic, 2000.0, np.arange(len(xy)),
+                   {"YoungModulus": 1e6, "PoissonRatio": 0.3})
+    v = np.column_stack([np.sin(7 * xy[:, 0]), xy[:, 1] ** 2])
+    m.set_velocities(v)
+    mass0 = m.masses().sum()
+    p0 = (m.masses()[:, None] * m.velocities()).sum(axis=0)
+    with pytest.raises(nspfem.InvalidInput, match="insert_length"):
+        m.set_adaptation(insert_length=0.9)
+    m.set_adaptation()
+    inserted, removed = m.adapt_nodes()
+    assert inserted > 0 and m.n_nodes == len(xy) + inserted - removed
+    assert m.adaptation_counts == (inserted, removed)
+    assert m.positions().shape == (m.n_nodes, 2)
+    assert m.masses().sum() == pytest.approx(mass0, rel=1e-12)
+    p1 = (m.masses()[:, None] * m.velocities()).sum(axis=0)
+    assert np.allclose(p1, p0, rtol=0, atol=1e-12 * np.abs(p0).sum())
+    kind, a, b = m.node_origin(m.n_nodes - 1)
+    assert kind == "inserted" and a != b
+    m.step()
+    assert m.velocities().shape == (m.n_nodes, 2)
