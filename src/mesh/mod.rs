@@ -30,6 +30,7 @@ mod filter;
 mod operators;
 mod quality;
 mod repair;
+mod stable_step;
 mod topology;
 mod triangulation;
 
