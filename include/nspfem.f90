@@ -448,6 +448,20 @@ module nspfem
       real(c_double), intent(out) :: alpha, memory
       integer(c_int) :: nspfem_model_get_stabilisation
     end function
+    function nspfem_model_set_time_step_rule(model, rule) &
+        bind(c, name="nspfem_model_set_time_step_rule")
+      import :: c_int, c_ptr, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_int32_t), value :: rule   ! 0: smallest altitude, 1: nodal stiffness
+      integer(c_int) :: nspfem_model_set_time_step_rule
+    end function
+    function nspfem_model_get_time_step_rule(model, rule) &
+        bind(c, name="nspfem_model_get_time_step_rule")
+      import :: c_int, c_ptr, c_int32_t
+      type(c_ptr), value :: model
+      integer(c_int32_t), intent(out) :: rule
+      integer(c_int) :: nspfem_model_get_time_step_rule
+    end function
     function nspfem_model_set_objective_strain(model, on) &
         bind(c, name="nspfem_model_set_objective_strain")
       import :: c_int, c_ptr, c_int32_t

@@ -1013,6 +1013,22 @@ enum nspfem_status nspfem_model_set_time_step_control(struct nspfem_model *model
                                                       double dt_max);
 
 /**
+ * Chooses what bounds the time step: `rule` 0 for the paper's smallest
+ * altitude of the kept triangles, `dt = cfl · h_min / c` (the default), 1
+ * for the bound from the stiffness of the smoothing domains and the
+ * lumped masses, `dt = cfl · 2 / √(max_j λ_j)`, which stays near the
+ * altitude rule on a regular mesh but does not collapse on a needle
+ * triangle (README, "The time step"). Other values are refused.
+ */
+enum nspfem_status nspfem_model_set_time_step_rule(struct nspfem_model *model, int32_t rule);
+
+/**
+ * Writes the time step rule (0: smallest altitude, 1: nodal stiffness;
+ * see `nspfem_model_set_time_step_rule`) into `*rule`.
+ */
+enum nspfem_status nspfem_model_get_time_step_rule(const struct nspfem_model *model, int32_t *rule);
+
+/**
  * Checks that every node has a material and computes the initial
  * accelerations and time step (done by the first step; call it to read `dt`
  * before stepping).

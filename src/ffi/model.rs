@@ -583,6 +583,56 @@ pub extern "C" fn nspfem_model_set_time_step_control(
     }}
 }
 
+/// Chooses what bounds the time step: `rule` 0 for the paper's smallest
+/// altitude of the kept triangles, `dt = cfl · h_min / c` (the default), 1
+/// for the bound from the stiffness of the smoothing domains and the
+/// lumped masses, `dt = cfl · 2 / √(max_j λ_j)`, which stays near the
+/// altitude rule on a regular mesh but does not collapse on a needle
+/// triangle (README, "The time step"). Other values are refused.
+#[no_mangle]
+pub extern "C" fn nspfem_model_set_time_step_rule(
+    model: *mut nspfem_model,
+    rule: i32,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_mut!(model, "model");
+        let mut o = *m.inner.options();
+        o.time_step = match rule {
+            0 => crate::solver::TimeStepRule::Altitude,
+            1 => crate::solver::TimeStepRule::NodalStiffness,
+            r => {
+                return Err(Failure::new(
+                    nspfem_status::InvalidInput,
+                    format!(
+                        "`rule` {r} is not a time step rule: 0 (smallest altitude) or 1 (nodal stiffness)"
+                    ),
+                ))
+            }
+        };
+        m.inner.set_options(o)?;
+        Ok(())
+    }}
+}
+
+/// Writes the time step rule (0: smallest altitude, 1: nodal stiffness;
+/// see `nspfem_model_set_time_step_rule`) into `*rule`.
+#[no_mangle]
+pub extern "C" fn nspfem_model_get_time_step_rule(
+    model: *const nspfem_model,
+    rule: *mut i32,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_ref!(model, "model");
+        let rule = check_out!(rule, "rule");
+        let r = match m.inner.options().time_step {
+            crate::solver::TimeStepRule::Altitude => 0,
+            crate::solver::TimeStepRule::NodalStiffness => 1,
+        };
+        write_out!(rule, r);
+        Ok(())
+    }}
+}
+
 /// Checks that every node has a material and computes the initial
 /// accelerations and time step (done by the first step; call it to read `dt`
 /// before stepping).

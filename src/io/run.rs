@@ -750,6 +750,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                 // Keep what was computed: the model is as before the step.
                 let history_path = out_dir.join("history.csv");
                 history.write_csv(&history_path)?;
+                vtk.flush()?;
                 save(&model, &history, &front_series, &vtk, &snapshots, k)?;
                 return Err(Error::RunStopped {
                     source: Box::new(e),
@@ -771,12 +772,14 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
                 );
             }
             if interrupted() {
+                vtk.flush()?;
                 save(&model, &history, &front_series, &vtk, &snapshots, k)?;
                 last_checkpoint = Some(checkpoint_path.clone());
                 stopped = true;
                 break 'events;
             }
             if model.time() >= next_ck {
+                vtk.flush()?;
                 save(&model, &history, &front_series, &vtk, &snapshots, k)?;
                 last_checkpoint = Some(checkpoint_path.clone());
                 next_ck = next_checkpoint(model.time());
@@ -801,6 +804,8 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         }
         events_done = k + 1;
     }
+    // The last frame on disk before the checkpoint and the summary.
+    vtk.flush()?;
     if every.is_some() && !stopped {
         save(
             &model,
@@ -1057,6 +1062,9 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "vtk_precision": format!("{:?}", format.precision),
         "vtk_compressor": format!("{:?}", format.compressor),
     });
+    let mut summary = summary;
+    summary["time_step_rule"] = json!(model.options().time_step.name());
+    summary["vtk_wait_seconds"] = json!(vtk.wait_seconds());
     let spath = out_dir.join("summary.json");
     std::fs::write(
         &spath,

@@ -13,6 +13,7 @@
 //! [time]      end (s), output_interval (s), cfl = 0.9, dt_max (s), max_retries, retry_factor,
 //!             dt_min_ratio = 1e-6 (floor of Δt/Δt₀), max_steps = 1e7 (of the run)
 //!             objective_strain = false (Hughes–Winget mid-step strain increments)
+//!             time_step = "altitude" (the paper's h_min/c) | "nodal_stiffness" (bound from the smoothing domains)
 //! [stabilisation] alpha = 0.6 (of μ), memory = τ (s, default infinite)   # absent: plain NSPFEM
 //! [node_sets] name = { x = .., y = .., x_min = .., x_max = .., y_min = .., y_max = .. }  or a list of such boxes (union)
 //! [[materials]] name, behaviour, density (kg/m³), nodes = "set" (default all), wave_speed (m/s, optional)
@@ -38,7 +39,7 @@ use super::nodes::{self, Lattice};
 use crate::error::{Error, Result};
 use crate::material::builtin::builtin;
 use crate::material::{Behaviour, PropertyValue};
-use crate::solver::{Model, SolverOptions, StabilisationOptions};
+use crate::solver::{Model, SolverOptions, StabilisationOptions, TimeStepRule};
 
 /// A parsed scenario file.
 #[derive(Debug, Clone, Deserialize)]
@@ -197,6 +198,10 @@ pub struct TimeSpec {
     /// (default false).
     #[serde(default)]
     pub objective_strain: bool,
+    /// What bounds the time step: `"altitude"` (default, the paper's
+    /// `cfl · h_min / c`) or `"nodal_stiffness"` ([`TimeStepRule`]).
+    #[serde(default)]
+    pub time_step: Option<String>,
     /// Ends the run at the first output at which the kinetic energy has
     /// fallen below this fraction of its peak over the outputs so far
     /// (e.g. 0.01: a flow at rest); `end` stays the bound.
@@ -913,6 +918,15 @@ impl Scenario {
             objective_strain: self.time.objective_strain,
             ..SolverOptions::default()
         };
+        if let Some(name) = &self.time.time_step {
+            opts.time_step = TimeStepRule::from_name(name).ok_or_else(|| {
+                Error::invalid(format!(
+                    "[time] time_step = \"{name}\" is not a rule: \"{}\" or \"{}\"",
+                    TimeStepRule::Altitude.name(),
+                    TimeStepRule::NodalStiffness.name()
+                ))
+            })?;
+        }
         if let Some(r) = self.time.max_retries {
             opts.max_retries = r;
         }

@@ -47,7 +47,7 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 /// Version 5: the mesh keeps its node positions and no longer the `B̃`
 /// gradients or their transposed positions.
 /// Version 6: the node insertion and removal settings and counts.
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

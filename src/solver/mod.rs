@@ -11,6 +11,7 @@ pub mod checkpoint;
 pub mod contact;
 mod optimise;
 pub mod stabilisation;
+mod time_step;
 mod timing;
 
 pub use adapt::{
@@ -19,6 +20,7 @@ pub use adapt::{
 };
 pub use optimise::{OptimisationOptions, OptimisationReport};
 pub use stabilisation::StabilisationOptions;
+pub use time_step::TimeStepRule;
 pub use timing::PhaseTimes;
 
 use std::sync::Arc;
@@ -26,7 +28,7 @@ use std::time::Instant;
 
 use crate::error::{Error, Result};
 use crate::material::tensor::{stress_from_components, stress_to_voigt};
-use crate::material::{Behaviour, MaterialGroup, PropertyValue, WaveSpeedSource};
+use crate::material::{Behaviour, MaterialGroup, PropertyValue};
 use crate::mesh::{close_pair, duplicate_nodes, Mesh, DEFAULT_ALPHA};
 
 /// Default Courant factor of the time step `Δt = cfl · h_min / c`.
@@ -61,6 +63,11 @@ pub struct SolverOptions {
     /// paper's small-strain increments on the start-of-step mesh.
     #[serde(default)]
     pub objective_strain: bool,
+    /// What bounds the time step: the paper's smallest altitude of the
+    /// kept triangles (the default) or the nodal stiffness
+    /// ([`TimeStepRule`]).
+    #[serde(default)]
+    pub time_step: TimeStepRule,
 }
 
 /// Default [`SolverOptions::dt_min_ratio`]: a run whose time step fell a
@@ -85,6 +92,7 @@ impl Default for SolverOptions {
             dt_min_ratio: DEFAULT_DT_MIN_RATIO,
             max_steps_per_call: DEFAULT_MAX_STEPS_PER_CALL,
             objective_strain: false,
+            time_step: TimeStepRule::Altitude,
         }
     }
 }
@@ -112,6 +120,9 @@ struct Scratch {
     a: Vec<[f64; 2]>,
     /// Shear modulus per node (Pa), for the stabilisation.
     shear: Vec<f64>,
+    /// `[M, μ]` per node (Pa) for [`TimeStepRule::NodalStiffness`]: the
+    /// P-wave modulus `ρc²` and the shear modulus (0: unknown).
+    moduli: Vec<[f64; 2]>,
     /// The shear modulus times the node's stabilisation weight (Pa).
     modulus: Vec<f64>,
     stabilisation: stabilisation::Buffers,
@@ -165,6 +176,9 @@ pub struct Model {
     time: f64,
     dt: f64,
     dt0: f64,
+    /// The altitude rule's first time step (`dt0` under that rule), s: the
+    /// automatic mesh optimisation's reference.
+    dt0_altitude: f64,
     options: SolverOptions,
     prepared: bool,
     steps: u64,
@@ -307,6 +321,7 @@ impl Model {
             time: 0.0,
             dt: 0.0,
             dt0: 0.0,
+            dt0_altitude: 0.0,
             options: SolverOptions::default(),
             prepared: false,
             steps: 0,
@@ -702,47 +717,6 @@ impl Model {
         &self.x_ref
     }
 
-    /// The wave speed the time step uses (largest over the materials), m/s,
-    /// and where it comes from.
-    pub fn wave_speed(&self) -> (f64, WaveSpeedSource) {
-        self.groups.iter().map(|g| g.wave_speed()).fold(
-            (0.0, WaveSpeedSource::ElasticProperties),
-            |a, b| if b.0 > a.0 { b } else { a },
-        )
-    }
-
-    fn cfl_dt(&self, mesh: &Mesh) -> f64 {
-        let c = self.wave_speed().0;
-        let mut dt = self.options.cfl * self.stabilisation.dt_factor() * mesh.h_min() / c;
-        if self.adaptation.enabled() {
-            dt *= self.lumped_density_factor(mesh);
-        }
-        match self.options.dt_max {
-            Some(m) => dt.min(m),
-            None => dt,
-        }
-    }
-
-    /// `√(min(1, m_j / (ρ_j A_j)))`, least over the nodes with a smoothing
-    /// area `A_j`: the time step's factor for nodes lighter than their
-    /// material's density over their domain. A node's mass is fixed while
-    /// its domain grows (a dilating flow); without adaptation the altitudes
-    /// grow with it and the CFL bound stays safe, but inserted nodes bring
-    /// the altitudes back to `h` at the lower density, whose wave speed is
-    /// higher (`c ∝ 1/√ρ`).
-    fn lumped_density_factor(&self, mesh: &Mesh) -> f64 {
-        let areas = mesh.smoothing_areas();
-        let mut least: f64 = 1.0;
-        for (j, (&m, &a)) in self.mass.iter().zip(areas).enumerate() {
-            let (g, i) = self.node_group[j];
-            if a > 0.0 && g != NONE {
-                let rho = self.groups[g as usize].density(i as usize);
-                least = least.min(m / (rho * a));
-            }
-        }
-        least.sqrt()
-    }
-
     /// Checks that every node has a material and computes the initial
     /// accelerations and time step. Called by the first step; call it to see
     /// `dt` before stepping.
@@ -795,6 +769,7 @@ impl Model {
         self.dt = self.cfl_dt(&self.mesh);
         if self.steps == 0 {
             self.dt0 = self.dt;
+            self.dt0_altitude = self.altitude_dt(&self.mesh);
             self.dt_least = self.dt;
         }
         self.prepared = true;
@@ -813,13 +788,19 @@ impl Model {
         if self.prepared {
             return call(self);
         }
-        let before = (self.a.clone(), self.dt, self.dt0, self.dt_least);
+        let before = (
+            self.a.clone(),
+            self.dt,
+            self.dt0,
+            self.dt0_altitude,
+            self.dt_least,
+        );
         let steps = self.steps;
         let result = self.prepare().and_then(|()| call(self));
         // A call that completed steps before failing (`advance_to`) leaves
         // the model at its last completed step, prepared.
         if result.is_err() && self.steps == steps {
-            (self.a, self.dt, self.dt0, self.dt_least) = before;
+            (self.a, self.dt, self.dt0, self.dt0_altitude, self.dt_least) = before;
             self.prepared = false;
         }
         result
@@ -853,6 +834,8 @@ impl Model {
         }
         s.deps.resize(n, [0.0; 3]);
         s.stress.resize(n, [0.0; 3]);
+        self.fill_time_step_moduli();
+        let s = &mut self.scratch;
         if self.stabilisation.enabled() {
             let mut shear = std::mem::take(&mut s.shear);
             shear.clear();
@@ -935,26 +918,7 @@ impl Model {
     fn step_prepared(&mut self, dt_cap: f64) -> Result<StepInfo> {
         let floor = self.options.dt_min_ratio * self.dt0;
         if self.dt < floor {
-            let where_ = match self.mesh.h_min_triangle() {
-                Some(t) => {
-                    let x = |v: u32| self.x[v as usize];
-                    format!(
-                        "it is set by the triangle of nodes {}, {}, {} at ({:.6}, {:.6}), \
-                         ({:.6}, {:.6}), ({:.6}, {:.6}) with the smallest altitude {:e} m",
-                        t[0],
-                        t[1],
-                        t[2],
-                        x(t[0])[0],
-                        x(t[0])[1],
-                        x(t[1])[0],
-                        x(t[1])[1],
-                        x(t[2])[0],
-                        x(t[2])[1],
-                        self.mesh.h_min()
-                    )
-                }
-                None => "no triangle is kept".into(),
-            };
+            let where_ = self.time_step_origin();
             return Err(self.time_step_error(self.dt, where_));
         }
         let mut dt = self.dt.min(dt_cap);

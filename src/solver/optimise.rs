@@ -16,7 +16,9 @@ use crate::mesh::{signed_area, Mesh};
 /// Settings of the mesh optimisation.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OptimisationOptions {
-    /// Optimise automatically when `Δt < Δt₀ / trigger_ratio` (0: never).
+    /// Optimise automatically when `Δt < Δt₀ / trigger_ratio` (0: never),
+    /// with the altitude rule's `Δt` and `Δt₀` under either time step rule
+    /// (that is, when the smallest altitude has fallen so far).
     pub trigger_ratio: f64,
     /// Relaxation ω of the fixed-point iterations.
     pub omega: f64,
@@ -140,7 +142,7 @@ impl Model {
     pub(crate) fn maybe_optimise(&mut self) {
         let o = self.optimisation;
         if o.trigger_ratio > 0.0
-            && self.dt < self.dt0 / o.trigger_ratio
+            && self.altitude_dt_now() < self.dt0_altitude / o.trigger_ratio
             && self.steps
                 >= self
                     .last_optimisation_step
