@@ -14,8 +14,10 @@
 //! compressed blocks (zlib streams of 32 KiB blocks, level 6; or `.xz`
 //! streams with a CRC32 check, as `lzma_easy_buffer_encode` writes them, of
 //! 1 MiB blocks, preset 1); each `DataArray` gives its `offset` from the byte
-//! after the `_` that opens the appended data. The arrays are compressed in
-//! parallel (rayon).
+//! after the `_` that opens the appended data. [`vtu_file`] compresses the
+//! arrays in parallel (rayon); a [`VtkSeries`] takes the frame's arrays from
+//! the model and leaves their compression and the writing of the file to a
+//! thread of its own, one frame at a time, while the run steps on.
 //!
 //! Points and point data are `Float32` ([`Precision::Float32`], the default)
 //! or `Float64`; the time is always `Float64`. The cells are the kept
@@ -113,15 +115,20 @@ pub struct Format {
 }
 
 /// Writes the `.vtu` files and the `.pvd` collection of a run.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct VtkSeries {
     dir: PathBuf,
     format: Format,
     entries: Vec<(f64, String)>,
-    /// Wall time spent writing, s.
+    /// Wall time spent writing (taking the arrays from the model, and
+    /// compressing and writing on the writing thread), s.
     write_seconds: f64,
+    /// Wall time the run waited for the writing thread, s.
+    wait_seconds: f64,
     /// Bytes written in `.vtu` files.
     bytes: u64,
+    /// The frame being written.
+    pending: Option<std::thread::JoinHandle<Written>>,
 }
 
 /// Floating-point type of the points and point-data arrays (the time value
@@ -307,55 +314,106 @@ fn arrays(model: &Model, precision: Precision) -> Vec<Array> {
 
 /// The whole `.vtu` file of `model`'s current state.
 pub fn vtu_file(model: &Model, format: Format) -> Vec<u8> {
-    let arrays = arrays(model, format.precision);
-    let blobs: Vec<Vec<u8>> = arrays
+    let frame = Frame::of(model, format.precision);
+    let blobs: Vec<Vec<u8>> = frame
+        .arrays
         .par_iter()
         .map(|a| a.compressed(format.compressor))
         .collect();
-    let mut offsets = Vec::with_capacity(blobs.len());
-    let mut at = 0;
-    for b in &blobs {
-        offsets.push(at);
-        at += b.len();
+    frame.file(&blobs, format.compressor)
+}
+
+/// One frame's arrays and sizes, taken from the model.
+struct Frame {
+    arrays: Vec<Array>,
+    points: usize,
+    cells: usize,
+}
+
+impl Frame {
+    fn of(model: &Model, precision: Precision) -> Frame {
+        Frame {
+            arrays: arrays(model, precision),
+            points: model.n_nodes(),
+            cells: model.mesh().triangles().len(),
+        }
     }
-    let section = |s: &str| -> String {
-        arrays
-            .iter()
-            .zip(&offsets)
-            .filter(|(a, _)| a.section == s)
-            .map(|(a, &o)| a.element(o))
-            .collect()
-    };
-    let mut head = String::new();
-    let _ = write!(
-        head,
-        "<?xml version=\"1.0\"?>\n\
-         <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
-         header_type=\"UInt64\" compressor=\"{}\">\n\
-         <UnstructuredGrid>\n\
-         <FieldData>\n{}</FieldData>\n\
-         <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n\
-         <PointData Vectors=\"displacement\" Tensors=\"stress\">\n{}</PointData>\n\
-         <Points>\n{}</Points>\n\
-         <Cells>\n{}</Cells>\n\
-         </Piece>\n\
-         </UnstructuredGrid>\n\
-         <AppendedData encoding=\"raw\">\n_",
-        format.compressor.vtk_name(),
-        section("FieldData"),
-        model.n_nodes(),
-        model.mesh().triangles().len(),
-        section("PointData"),
-        section("Points"),
-        section("Cells"),
-    );
-    let mut out = Vec::with_capacity(head.len() + at + 64);
-    out.extend_from_slice(head.as_bytes());
-    for b in &blobs {
-        out.extend_from_slice(b);
+
+    /// The file of the frame with its arrays compressed into `blobs`.
+    fn file(&self, blobs: &[Vec<u8>], compressor: Compressor) -> Vec<u8> {
+        let mut offsets = Vec::with_capacity(blobs.len());
+        let mut at = 0;
+        for b in blobs {
+            offsets.push(at);
+            at += b.len();
+        }
+        let section = |s: &str| -> String {
+            self.arrays
+                .iter()
+                .zip(&offsets)
+                .filter(|(a, _)| a.section == s)
+                .map(|(a, &o)| a.element(o))
+                .collect()
+        };
+        let mut head = String::new();
+        let _ = write!(
+            head,
+            "<?xml version=\"1.0\"?>\n\
+             <VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
+             header_type=\"UInt64\" compressor=\"{}\">\n\
+             <UnstructuredGrid>\n\
+             <FieldData>\n{}</FieldData>\n\
+             <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n\
+             <PointData Vectors=\"displacement\" Tensors=\"stress\">\n{}</PointData>\n\
+             <Points>\n{}</Points>\n\
+             <Cells>\n{}</Cells>\n\
+             </Piece>\n\
+             </UnstructuredGrid>\n\
+             <AppendedData encoding=\"raw\">\n_",
+            compressor.vtk_name(),
+            section("FieldData"),
+            self.points,
+            self.cells,
+            section("PointData"),
+            section("Points"),
+            section("Cells"),
+        );
+        let mut out = Vec::with_capacity(head.len() + at + 64);
+        out.extend_from_slice(head.as_bytes());
+        for b in blobs {
+            out.extend_from_slice(b);
+        }
+        out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
+        out
     }
-    out.extend_from_slice(b"\n</AppendedData>\n</VTKFile>\n");
-    out
+}
+
+/// What the writing thread of a frame gives back: its wall time (s) and
+/// the bytes of the `.vtu` file.
+type Written = Result<(f64, u64)>;
+
+/// Compresses `frame` (serially: the thread runs beside the solver's rayon
+/// pool, not in it) and writes it to `path`, then the collection `pvd` to
+/// `pvd_path`.
+fn write_frame(frame: Frame, format: Format, path: PathBuf, pvd: (PathBuf, String)) -> Written {
+    let t0 = std::time::Instant::now();
+    let blobs: Vec<Vec<u8>> = frame
+        .arrays
+        .iter()
+        .map(|a| a.compressed(format.compressor))
+        .collect();
+    let file = frame.file(&blobs, format.compressor);
+    std::fs::write(&path, &file).map_err(|e| Error::io(&path, e))?;
+    std::fs::write(&pvd.0, pvd.1).map_err(|e| Error::io(&pvd.0, e))?;
+    Ok((t0.elapsed().as_secs_f64(), file.len() as u64))
+}
+
+/// A series dropped with a frame in writing waits for it (its error is
+/// lost: call [`VtkSeries::flush`] to see it).
+impl Drop for VtkSeries {
+    fn drop(&mut self) {
+        let _ = self.flush();
+    }
 }
 
 impl VtkSeries {
@@ -372,7 +430,9 @@ impl VtkSeries {
             format,
             entries,
             write_seconds: 0.0,
+            wait_seconds: 0.0,
             bytes: 0,
+            pending: None,
         }
     }
 
@@ -382,21 +442,64 @@ impl VtkSeries {
     }
 
     /// Writes the model's current state as `step_NNNNN.vtu` and rewrites
-    /// `result.pvd`. Returns the file written.
+    /// `result.pvd`, returning the file's path: the arrays are taken from
+    /// the model now, and compressed and written by a thread of the series
+    /// while the caller goes on (one frame at a time: this waits for the
+    /// previous frame first). An error of the previous frame's writing is
+    /// returned here, of the last frame's by [`VtkSeries::flush`], which a
+    /// caller calls before it reads the files or records
+    /// [`VtkSeries::entries`] (in a checkpoint).
     pub fn write(&mut self, model: &Model) -> Result<PathBuf> {
+        self.flush()?;
         let name = format!("step_{:05}.vtu", self.entries.len());
         let path = self.dir.join(&name);
         let t0 = std::time::Instant::now();
-        let file = vtu_file(model, self.format);
-        std::fs::write(&path, &file).map_err(|e| Error::io(&path, e))?;
+        let frame = Frame::of(model, self.format.precision);
         self.entries.push((model.time(), name));
-        self.write_pvd()?;
+        let pvd = (self.dir.join("result.pvd"), self.pvd());
+        let format = self.format;
+        let target = path.clone();
+        let spawned = std::thread::Builder::new()
+            .name("nspfem-vtu".into())
+            .spawn(move || write_frame(frame, format, target, pvd));
         self.write_seconds += t0.elapsed().as_secs_f64();
-        self.bytes += file.len() as u64;
+        match spawned {
+            Ok(h) => self.pending = Some(h),
+            Err(e) => {
+                self.entries.pop();
+                return Err(Error::io(&path, e));
+            }
+        }
         Ok(path)
     }
 
-    fn write_pvd(&self) -> Result<()> {
+    /// Waits until the frame being written is on disk; returns its writing
+    /// error, if any (the frame is then not in [`VtkSeries::entries`]).
+    pub fn flush(&mut self) -> Result<()> {
+        let Some(h) = self.pending.take() else {
+            return Ok(());
+        };
+        let t0 = std::time::Instant::now();
+        let written = h.join().unwrap_or_else(|_| {
+            Err(Error::invalid(
+                "the thread writing a VTU frame panicked".to_string(),
+            ))
+        });
+        self.wait_seconds += t0.elapsed().as_secs_f64();
+        match written {
+            Ok((seconds, bytes)) => {
+                self.write_seconds += seconds;
+                self.bytes += bytes;
+                Ok(())
+            }
+            Err(e) => {
+                self.entries.pop();
+                Err(e)
+            }
+        }
+    }
+
+    fn pvd(&self) -> String {
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
         );
@@ -409,14 +512,19 @@ impl VtkSeries {
             );
         }
         s.push_str("  </Collection>\n</VTKFile>\n");
-        let path = self.dir.join("result.pvd");
-        std::fs::write(&path, s).map_err(|e| Error::io(path, e))
+        s
     }
 
     /// Wall time spent writing the frames and the collection in this
-    /// session, s.
+    /// session (most of it on the writing thread, beside the run), s; of
+    /// the frames written so far ([`VtkSeries::flush`] counts the last).
     pub fn write_seconds(&self) -> f64 {
         self.write_seconds
+    }
+
+    /// Wall time the caller waited for the writing thread, s.
+    pub fn wait_seconds(&self) -> f64 {
+        self.wait_seconds
     }
 
     /// Bytes of the `.vtu` files written in this session.
