@@ -180,6 +180,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "nspfem_model_get_rigid_body_reaction": (status_t, [PM, SZ, POINTER(Reaction)]),
     # run control
     "nspfem_model_set_time_step_control": (status_t, [PM, D, D]),
+    "nspfem_model_set_time_step_rule": (status_t, [PM, c_int32]),
+    "nspfem_model_get_time_step_rule": (status_t, [PM, POINTER(c_int32)]),
     "nspfem_model_set_step_limits": (status_t, [PM, D, c_uint64]),
     "nspfem_model_set_step_callback": (status_t, [PM, STEP_CALLBACK, c_void_p]),
     "nspfem_model_set_optimisation": (status_t, [PM, D, D, c_uint32, D, c_uint64]),

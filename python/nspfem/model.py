@@ -349,6 +349,25 @@ class Model(FieldsMixin, RigidBodiesMixin):
         check(lib.nspfem_model_set_time_step_control(self.handle, A.as_float(cfl, "cfl"), A.as_float(dt_max, "dt_max")),
               "nspfem_model_set_time_step_control")
 
+    _TIME_STEP_RULES = ("altitude", "nodal_stiffness")
+
+    def set_time_step_rule(self, rule: str) -> None:
+        """What bounds the time step: ``"altitude"`` (the paper's
+        ``cfl · h_min / c``, the default) or ``"nodal_stiffness"`` (a bound
+        from the smoothing domains' stiffness and the lumped masses, which
+        does not collapse on a needle triangle; README, "The time step")."""
+        if rule not in self._TIME_STEP_RULES:
+            raise ValueError(f"time step rule {rule!r} is not one of {self._TIME_STEP_RULES}")
+        check(lib.nspfem_model_set_time_step_rule(self.handle, self._TIME_STEP_RULES.index(rule)),
+              "nspfem_model_set_time_step_rule")
+
+    @property
+    def time_step_rule(self) -> str:
+        """``"altitude"`` or ``"nodal_stiffness"`` (:meth:`set_time_step_rule`)."""
+        r = c_int32()
+        check(lib.nspfem_model_get_time_step_rule(self.handle, byref(r)), "nspfem_model_get_time_step_rule")
+        return self._TIME_STEP_RULES[r.value]
+
     def set_step_limits(self, dt_min_ratio: float = 1e-6, max_steps_per_call: int = 10_000_000) -> None:
         """Time-step floor (``dt_min_ratio`` × Δt₀, 0: none; :class:`TimeStepError`) and
         the most steps one :meth:`advance_to`/:meth:`settle` takes (:class:`StepLimitError`)."""

@@ -125,6 +125,23 @@ def test_time_step_control(elastic):
     assert m.dt <= 1e-3 and info.dt <= dt
 
 
+def test_time_step_rule(elastic):
+    """The nodal-stiffness rule: near the altitude rule on the bar's regular
+    lattice (0.9 to 1.3 of it), refused names change nothing."""
+    m, _ = bar_model(elastic)
+    assert m.time_step_rule == "altitude"
+    m.prepare()
+    dt_altitude = m.dt
+    m.set_time_step_rule("nodal_stiffness")
+    assert m.time_step_rule == "nodal_stiffness"
+    m.prepare()
+    assert 0.9 * dt_altitude < m.dt < 1.3 * dt_altitude
+    with pytest.raises(ValueError):
+        m.set_time_step_rule("smallest")
+    assert m.time_step_rule == "nodal_stiffness"
+    m.step()
+
+
 def test_per_node_properties_equal_uniform(elastic):
     xy = bar_nodes()
     a, _ = bar_model(elastic)
