@@ -36,6 +36,10 @@ use super::{Mesh, PAR_MIN};
 /// double root, where the convergence is linear).
 const NEWTON: usize = 30;
 
+/// Patch sizes summed in a fixed buffer (a node of a sound mesh has a
+/// dozen neighbours at most).
+const SLOTS: usize = 24;
+
 impl Mesh {
     /// `2 / √(max_j λ_j)` (s) over the nodes with a patch, and the node
     /// that sets it (module documentation): the stable time step of the
@@ -76,30 +80,54 @@ impl Mesh {
             return 0.0;
         }
         // G = [[sxx, 0, sxy], [0, syy, sxy], [sxy, sxy, sxx + syy]] from
-        // the sums over the patch of w_l g_l g_lᵀ, g_l = Ã_j B̃_jl (the
-        // column of node l: its gradients summed over j's triangles).
+        // the sums over the patch of w_l g_l g_lᵀ, g_l = 6 Ã_j B̃_jl (the
+        // column of node l: its gradients summed over j's triangles, in
+        // the patch's slot order; a patch of more than SLOTS nodes, in a
+        // degenerate cloud, sums per node instead).
+        let patch = self.patch(j);
         let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-        for &l in self.patch(j) {
-            let mut g = [0.0; 2];
-            for &k in around {
-                let t = &self.triangles[k as usize];
-                if let Some(a) = t.iter().position(|&v| v == l) {
-                    let p = [
-                        self.positions[t[0] as usize],
-                        self.positions[t[1] as usize],
-                        self.positions[t[2] as usize],
-                    ];
-                    let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
-                    g[0] += p1[1] - p2[1];
-                    g[1] += p2[0] - p1[0];
-                }
-            }
+        let mut add = |l: u32, g: [f64; 2]| {
             let l = l as usize;
             let n_l = (self.patch_offsets[l + 1] - self.patch_offsets[l]) as f64;
             let w = n_l / mass[l];
             sxx += w * g[0] * g[0];
             syy += w * g[1] * g[1];
             sxy += w * g[0] * g[1];
+        };
+        let six_gradient = |t: &[u32; 3], a: usize| {
+            let (p1, p2) = (
+                self.positions[t[(a + 1) % 3] as usize],
+                self.positions[t[(a + 2) % 3] as usize],
+            );
+            [p1[1] - p2[1], p2[0] - p1[0]]
+        };
+        if patch.len() <= SLOTS {
+            let mut g = [[0.0; 2]; SLOTS];
+            for &k in around {
+                let t = &self.triangles[k as usize];
+                for (a, v) in t.iter().enumerate() {
+                    let slot = patch.iter().position(|w| w == v).unwrap_or(0);
+                    let d = six_gradient(t, a);
+                    g[slot][0] += d[0];
+                    g[slot][1] += d[1];
+                }
+            }
+            for (&l, &gl) in patch.iter().zip(&g) {
+                add(l, gl);
+            }
+        } else {
+            for &l in patch {
+                let mut g = [0.0; 2];
+                for &k in around {
+                    let t = &self.triangles[k as usize];
+                    if let Some(a) = t.iter().position(|&v| v == l) {
+                        let d = six_gradient(t, a);
+                        g[0] += d[0];
+                        g[1] += d[1];
+                    }
+                }
+                add(l, g);
+            }
         }
         // g above is 6 Ã_j B̃_jl: G carries 1/(36 Ã_j²), λ_j one Ã_j.
         let scale = 1.0 / (36.0 * area);
