@@ -53,16 +53,25 @@ impl Mesh {
     pub fn stable_time_step(&self, mass: &[f64], modulus: &[[f64; 2]]) -> (f64, Option<usize>) {
         debug_assert_eq!(mass.len(), self.n_nodes);
         debug_assert_eq!(modulus.len(), self.n_nodes);
-        let one = |j: usize| -> (f64, usize) { (self.domain_eigenvalue(j, mass, modulus[j]), j) };
+        // Each node after the trace bound: a domain whose trace of
+        // `Ã_j D G` (at least its largest eigenvalue) is not above the
+        // largest eigenvalue found so far in its chunk cannot set the step,
+        // and its eigenvalue is not computed.
+        let step = |best: (f64, usize), j: usize| -> (f64, usize) {
+            match self.domain_eigenvalue(j, mass, modulus[j], best.0) {
+                Some(l) if l > best.0 => (l, j),
+                _ => best,
+            }
+        };
         let best = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 { b } else { a };
         let (lambda, j) = if self.n_nodes >= PAR_MIN {
             (0..self.n_nodes)
                 .into_par_iter()
                 .with_min_len(512)
-                .map(one)
+                .fold(|| (0.0, usize::MAX), step)
                 .reduce(|| (0.0, usize::MAX), best)
         } else {
-            (0..self.n_nodes).map(one).fold((0.0, usize::MAX), best)
+            (0..self.n_nodes).fold((0.0, usize::MAX), step)
         };
         if lambda > 0.0 {
             (2.0 / lambda.sqrt(), Some(j))
@@ -72,12 +81,19 @@ impl Mesh {
     }
 
     /// `λ_j = Ã_j λ_max(D_j G_j)` of node `j`'s smoothing domain, 1/s²
-    /// (0 for an isolated node).
-    fn domain_eigenvalue(&self, j: usize, mass: &[f64], [m, mu]: [f64; 2]) -> f64 {
+    /// (0 for an isolated node); `None` when its upper bound, the trace of
+    /// `Ã_j D_j G_j`, is at most `floor`.
+    fn domain_eigenvalue(
+        &self,
+        j: usize,
+        mass: &[f64],
+        [m, mu]: [f64; 2],
+        floor: f64,
+    ) -> Option<f64> {
         let around = self.triangles_of(j);
         let area = self.smoothing_area[j];
         if around.is_empty() || area <= 0.0 {
-            return 0.0;
+            return Some(0.0);
         }
         // G = [[sxx, 0, sxy], [0, syy, sxy], [sxy, sxy, sxx + syy]] from
         // the sums over the patch of w_l g_l g_lᵀ, g_l = 6 Ã_j B̃_jl (the
@@ -132,6 +148,12 @@ impl Mesh {
         // g above is 6 Ã_j B̃_jl: G carries 1/(36 Ã_j²), λ_j one Ã_j.
         let scale = 1.0 / (36.0 * area);
         let gm = [[sxx, 0.0, sxy], [0.0, syy, sxy], [sxy, sxy, sxx + syy]];
+        // trace(D G) = (M + μ)(sxx + syy), largest at μ = M when μ is
+        // unknown.
+        let trace = scale * (m + if mu > 0.0 { mu } else { m }) * (sxx + syy);
+        if trace <= floor {
+            return None;
+        }
         let with = |mu: f64| {
             let lam = m - 2.0 * mu;
             let d = [[m, lam, 0.0], [lam, m, 0.0], [0.0, 0.0, mu]];
@@ -146,7 +168,7 @@ impl Mesh {
         } else {
             with(0.0).max(with(m))
         };
-        scale * lambda
+        Some(scale * lambda)
     }
 }
 
