@@ -1,0 +1,347 @@
+//! One explicit step (method.md): the update-stress-first velocity-Verlet
+//! step into scratch buffers and a second mesh, its retries, and the commit
+//! that makes it current.
+
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::material::tensor::stress_to_voigt;
+
+use super::*;
+
+impl Model {
+    /// Nodal stresses `[σ_xx, σ_yy, σ_xy]` into the scratch buffer, from `s0`
+    /// (`end = false`) or from the end of the step being computed.
+    pub(super) fn gather_stress(&mut self, end: bool) {
+        let groups = &self.groups;
+        for (j, s) in self.scratch.stress.iter_mut().enumerate() {
+            let (g, i) = self.node_group[j];
+            let g = &groups[g as usize];
+            let v = if end {
+                g.stress1(i as usize)
+            } else {
+                g.stress(i as usize)
+            };
+            *s = stress_to_voigt(v);
+        }
+    }
+
+    /// `a = (f_ext + f_body − f_int)/m`, zero at prescribed dofs.
+    pub(super) fn accelerations(&self, f_int: &[[f64; 2]], a: &mut [[f64; 2]]) {
+        for j in 0..a.len() {
+            let m = self.mass[j];
+            for d in 0..2 {
+                a[j][d] = if self.prescribed[j][d] {
+                    0.0
+                } else {
+                    (self.f_ext[j][d] + m * self.gravity[d] - f_int[j][d]) / m
+                };
+            }
+        }
+    }
+
+    /// One explicit step (method.md, "One explicit step"). On failure the
+    /// model is exactly as before the call.
+    pub fn step(&mut self) -> Result<StepInfo> {
+        self.step_capped(f64::INFINITY)
+    }
+
+    /// One step whose time step is at most `dt_cap` (s).
+    pub fn step_capped(&mut self, dt_cap: f64) -> Result<StepInfo> {
+        self.prepared_or_undone(|m| m.step_prepared(dt_cap))
+    }
+
+    /// One step towards the time `t_end` (s): the interval left is divided
+    /// into equal steps no longer than the CFL time step, and this is the
+    /// first of them (the last one lands on `t_end`). Landing on a time
+    /// with [`Model::step_capped`] ends the interval with a short step; a
+    /// sequence of full and short steps repeated at every output breaks
+    /// the velocity-Verlet step's conservation of energy and pumps energy
+    /// into the stiffest modes (the bar of `examples/vibration.toml`,
+    /// output every 0.1 s, gains 18 % of its energy over 50 periods with
+    /// capped steps).
+    pub fn step_towards(&mut self, t_end: f64) -> Result<StepInfo> {
+        self.prepared_or_undone(|m| m.step_towards_prepared(t_end))
+    }
+
+    pub(super) fn step_towards_prepared(&mut self, t_end: f64) -> Result<StepInfo> {
+        let rest = t_end - self.time;
+        let cap = if rest > 0.0 && self.dt > 0.0 {
+            rest / (rest / self.dt * (1.0 - 1e-9)).ceil().max(1.0)
+        } else {
+            rest
+        };
+        self.step_prepared(cap)
+    }
+
+    /// [`Model::step_capped`] on a prepared model.
+    pub(super) fn step_prepared(&mut self, dt_cap: f64) -> Result<StepInfo> {
+        let floor = self.options.dt_min_ratio * self.dt0;
+        if self.dt < floor {
+            let where_ = self.time_step_origin();
+            return Err(self.time_step_error(self.dt, where_));
+        }
+        let mut dt = self.dt.min(dt_cap);
+        let mut retries = 0;
+        loop {
+            match self.try_step(dt) {
+                Ok(()) => break,
+                Err(StepFailure::Behaviour {
+                    group,
+                    point,
+                    message,
+                    rdt,
+                }) => {
+                    // The groups up to the failing one were integrated.
+                    self.trial_outcome(group + 1, false);
+                    if retries >= self.options.max_retries {
+                        let g = &self.groups[group];
+                        return Err(Error::Integration {
+                            behaviour: g.behaviour().info().name.clone(),
+                            node: g.nodes()[point],
+                            time: self.time,
+                            dt,
+                            message: format!(
+                                "{message} (after {retries} retries with smaller time steps)"
+                            ),
+                        });
+                    }
+                    let f = if rdt > 0.0 && rdt < 1.0 {
+                        rdt.max(0.01)
+                    } else {
+                        self.options.retry_factor
+                    };
+                    // A retry below the floor (or below RETRY_FLOOR of the
+                    // step's own CFL time step), unless the step was capped
+                    // below it to land on a given time.
+                    let retry_floor = floor.max(RETRY_FLOOR * self.dt);
+                    if dt * f < retry_floor && dt * f < dt_cap {
+                        let g = &self.groups[group];
+                        let where_ = format!(
+                            "retries after the failure of behaviour `{}` at node {} ({message}) \
+                             would shrink it so",
+                            g.behaviour().info().name,
+                            g.nodes()[point]
+                        );
+                        let mut e = self.time_step_error(dt * f, where_);
+                        if let Error::TimeStep { floor, ratio, .. } = &mut e {
+                            *floor = retry_floor;
+                            *ratio = retry_floor / self.dt0;
+                        }
+                        return Err(e);
+                    }
+                    dt *= f;
+                    retries += 1;
+                }
+                Err(StepFailure::Error(e)) => {
+                    // Every group was integrated before the step failed.
+                    self.trial_outcome(self.groups.len(), false);
+                    return Err(e);
+                }
+            }
+        }
+        self.commit(dt);
+        self.maybe_adapt();
+        self.maybe_optimise();
+        self.dt_least = self.dt_least.min(self.dt);
+        Ok(StepInfo {
+            dt,
+            time: self.time,
+            retries,
+        })
+    }
+
+    /// Tells the behaviours of the first `groups` groups the fate of their
+    /// last integration (host behaviours keep their own state by it).
+    pub(crate) fn trial_outcome(&self, groups: usize, accepted: bool) {
+        for g in &self.groups[..groups] {
+            g.step_outcome(accepted);
+        }
+    }
+
+    pub(super) fn time_step_error(&self, dt: f64, where_: String) -> Error {
+        Error::TimeStep {
+            time: self.time,
+            dt,
+            floor: self.options.dt_min_ratio * self.dt0,
+            ratio: self.options.dt_min_ratio,
+            dt0: self.dt0,
+            where_,
+        }
+    }
+
+    /// Computes a step of `dt` into the scratch buffers, the groups' `s1` and
+    /// `mesh_next`; commits nothing.
+    fn try_step(&mut self, dt: f64) -> std::result::Result<(), StepFailure> {
+        let n = self.x.len();
+        let t0 = Instant::now();
+        // 1–2: half-step velocity, displacement increment, new positions.
+        {
+            let s = &mut self.scratch;
+            for j in 0..n {
+                for d in 0..2 {
+                    let vh = self.v[j][d] + 0.5 * dt * self.a[j][d];
+                    s.v[j][d] = vh;
+                    s.du[j][d] = vh * dt;
+                    s.u[j][d] = self.u[j][d] + s.du[j][d];
+                    s.x[j][d] = self.x[j][d] + s.du[j][d];
+                }
+            }
+        }
+        let t1 = Instant::now();
+        self.times.update += t1 - t0;
+        // 3: strain increments on the current mesh, behaviour integration.
+        if self.options.objective_strain {
+            self.mesh
+                .objective_strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        } else {
+            self.mesh
+                .strain_increments(&self.scratch.du, &mut self.scratch.deps);
+        }
+        let t2 = Instant::now();
+        self.times.strain += t2 - t1;
+        for (gi, g) in self.groups.iter_mut().enumerate() {
+            g.integrate(dt, &self.scratch.deps)
+                .map_err(|f| StepFailure::Behaviour {
+                    group: gi,
+                    point: f.point,
+                    message: f.message,
+                    rdt: f.rdt,
+                })?;
+        }
+        let t3 = Instant::now();
+        self.times.integration += t3 - t2;
+        // 4: new mesh (with the closed rigid bodies where they are at the
+        // end of the step), internal forces from the new stresses.
+        exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time + dt);
+        let mt = self
+            .mesh_next
+            .rebuild_timed(
+                &self.scratch.x,
+                self.spacing,
+                self.alpha,
+                Some((&self.mesh, self.options.flip_hysteresis)),
+            )
+            .map_err(StepFailure::Error)?;
+        self.times.triangulation += mt.0;
+        self.times.filter_b_tilde += mt.1;
+        let t4 = Instant::now();
+        self.gather_stress(true);
+        let mut f = std::mem::take(&mut self.scratch.f_int);
+        self.mesh_next.internal_forces(&self.scratch.stress, &mut f);
+        if self.stabilisation.enabled() {
+            // The terms can be the previous step's only on the same
+            // triangles with the same reference and moduli; the assembled
+            // operator after enough such steps (a count of the model's
+            // state, so that a restart repeats the choice).
+            let s = &mut self.scratch;
+            let previous = (self.mesh_next.topology_reused() && self.stab_reference_kept)
+                .then(|| self.mesh.triangle_areas());
+            let assembled =
+                previous.is_some() && self.stab_steady_steps >= stabilisation::STEADY_STEPS;
+            let e = stabilisation::Evaluation {
+                alpha: self.stabilisation.alpha,
+                mesh: &self.mesh_next,
+                x: &s.x,
+                x_ref: &self.x_ref,
+                modulus: &s.modulus,
+            };
+            s.stab_unchanged =
+                stabilisation::add_forces(&e, &mut s.stabilisation, &mut f, previous, assembled);
+        }
+        let t5 = Instant::now();
+        self.times.internal_force += t5 - t4;
+        // 5–6: accelerations, second half-step.
+        let mut a = std::mem::take(&mut self.scratch.a);
+        self.accelerations(&f, &mut a);
+        self.scratch.f_int = f;
+        let s = &mut self.scratch;
+        for (j, aj) in a.iter().enumerate() {
+            for (d, &ad) in aj.iter().enumerate() {
+                if self.prescribed[j][d] {
+                    s.v[j][d] = self.prescribed_v[j][d];
+                } else {
+                    s.v[j][d] += 0.5 * dt * ad;
+                }
+            }
+        }
+        s.a = a;
+        // 7: contact with the rigid bodies (on the scratch buffers).
+        self.rigid_bodies.correct(
+            self.time,
+            dt,
+            self.spacing,
+            contact::StepNodes {
+                x_start: &self.x,
+                x: &mut s.x,
+                u: &mut s.u,
+                v: &mut s.v,
+                a: &mut s.a,
+                mass: &self.mass,
+                prescribed: &self.prescribed,
+            },
+        );
+        if let Some(j) = (0..n).find(|&j| {
+            !(s.a[j][0].is_finite()
+                && s.a[j][1].is_finite()
+                && s.v[j][0].is_finite()
+                && s.v[j][1].is_finite())
+        }) {
+            return Err(StepFailure::Error(Error::NonFinite {
+                field: "acceleration or velocity".into(),
+                node: j,
+                time: self.time,
+            }));
+        }
+        if let Some(b) = self.rigid_bodies.non_finite_reaction() {
+            return Err(StepFailure::Error(Error::invalid(format!(
+                "the contact reaction of rigid body `{}` over a step of {:e} s is not finite \
+                 (the step is too short for its impulse); the step was rolled back",
+                self.rigid_bodies.bodies()[b].name(),
+                dt
+            ))));
+        }
+        self.times.update += t5.elapsed();
+        Ok(())
+    }
+
+    pub(super) fn commit(&mut self, dt: f64) {
+        let s = &mut self.scratch;
+        std::mem::swap(&mut self.x, &mut s.x);
+        std::mem::swap(&mut self.u, &mut s.u);
+        std::mem::swap(&mut self.v, &mut s.v);
+        std::mem::swap(&mut self.a, &mut s.a);
+        std::mem::swap(&mut self.mesh, &mut self.mesh_next);
+        self.internal_work += self
+            .groups
+            .iter()
+            .map(|g| g.increment_work(self.mesh_next.smoothing_areas()))
+            .sum::<f64>();
+        if self.stabilisation.enabled() {
+            self.stab_steady_steps = if self.scratch.stab_unchanged {
+                self.stab_steady_steps.saturating_add(1)
+            } else {
+                0
+            };
+            self.update_stabilisation_reference(dt);
+        }
+        for g in &mut self.groups {
+            g.commit();
+        }
+        self.trial_outcome(self.groups.len(), true);
+        self.rigid_bodies.commit();
+        self.time += dt;
+        self.steps += 1;
+        self.dt = self.cfl_dt(&self.mesh);
+    }
+}
+
+enum StepFailure {
+    Behaviour {
+        group: usize,
+        point: usize,
+        message: String,
+        rdt: f64,
+    },
+    Error(Error),
+}
