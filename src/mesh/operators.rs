@@ -93,7 +93,7 @@ impl Mesh {
     }
 
     /// The positions of triangle `t`'s vertices at the last rebuild.
-    fn corners(&self, t: &[u32; 3]) -> [[f64; 2]; 3] {
+    pub(super) fn corners(&self, t: &[u32; 3]) -> [[f64; 2]; 3] {
         let x = &self.positions;
         [x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]]
     }
@@ -168,7 +168,7 @@ fn third_gradient(p: &[[f64; 2]; 3], a: usize) -> [f64; 2] {
 
 /// Six times [`third_gradient`]: `[y_{a+1} − y_{a+2}, x_{a+2} − x_{a+1}]`
 /// (the step's sums take the 1/6 out).
-fn six_third_gradient(p: &[[f64; 2]; 3], a: usize) -> [f64; 2] {
+pub(super) fn six_third_gradient(p: &[[f64; 2]; 3], a: usize) -> [f64; 2] {
     let (p1, p2) = (p[(a + 1) % 3], p[(a + 2) % 3]);
     [p1[1] - p2[1], p2[0] - p1[0]]
 }

@@ -28,6 +28,7 @@
 
 use rayon::prelude::*;
 
+use super::operators::six_third_gradient;
 use super::{Mesh, PAR_MIN};
 
 /// The most Newton iterations on the characteristic cubic (each iterate is
@@ -104,26 +105,21 @@ impl Mesh {
         let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
         let mut add = |l: u32, g: [f64; 2]| {
             let l = l as usize;
+            // |patch(l)|, from the offsets alone (no slice to check).
             let n_l = (self.patch_offsets[l + 1] - self.patch_offsets[l]) as f64;
             let w = n_l / mass[l];
             sxx += w * g[0] * g[0];
             syy += w * g[1] * g[1];
             sxy += w * g[0] * g[1];
         };
-        let six_gradient = |t: &[u32; 3], a: usize| {
-            let (p1, p2) = (
-                self.positions[t[(a + 1) % 3] as usize],
-                self.positions[t[(a + 2) % 3] as usize],
-            );
-            [p1[1] - p2[1], p2[0] - p1[0]]
-        };
         if patch.len() <= SLOTS {
             let mut g = [[0.0; 2]; SLOTS];
             for &k in around {
                 let t = &self.triangles[k as usize];
+                let p = self.corners(t);
                 for (a, v) in t.iter().enumerate() {
                     let slot = patch.iter().position(|w| w == v).unwrap_or(0);
-                    let d = six_gradient(t, a);
+                    let d = six_third_gradient(&p, a);
                     g[slot][0] += d[0];
                     g[slot][1] += d[1];
                 }
@@ -137,7 +133,7 @@ impl Mesh {
                 for &k in around {
                     let t = &self.triangles[k as usize];
                     if let Some(a) = t.iter().position(|&v| v == l) {
-                        let d = six_gradient(t, a);
+                        let d = six_third_gradient(&self.corners(t), a);
                         g[0] += d[0];
                         g[1] += d[1];
                     }
