@@ -141,12 +141,14 @@ impl Model {
     /// Runs the automatic optimisation when its trigger is met.
     pub(crate) fn maybe_optimise(&mut self) {
         let o = self.optimisation;
+        // The step count first: the altitude rule's Δt costs a pass over
+        // the nodes under the nodal rule with adaptation on.
         if o.trigger_ratio > 0.0
-            && self.altitude_dt_now() < self.dt0_altitude / o.trigger_ratio
             && self.steps
                 >= self
                     .last_optimisation_step
                     .saturating_add(o.min_steps_between)
+            && self.altitude_dt_now() < self.dt0_altitude / o.trigger_ratio
         {
             self.last_optimisation_step = self.steps;
             if self.optimise_mesh().is_err() {
