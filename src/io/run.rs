@@ -1019,7 +1019,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "stopped_at": at_rest,
         "kinetic_energy_peak_of_outputs": kinetic_peak.get(),
     });
-    let summary = json!({
+    let mut summary = json!({
         "scenario": s.path.display().to_string(),
         "title": s.title,
         "nodes": model.n_nodes(),
@@ -1062,7 +1062,7 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
         "vtk_precision": format!("{:?}", format.precision),
         "vtk_compressor": format!("{:?}", format.compressor),
     });
-    let mut summary = summary;
+    // Past the json! macro's recursion limit.
     summary["time_step_rule"] = json!(model.options().time_step.name());
     summary["vtk_wait_seconds"] = json!(vtk.wait_seconds());
     let spath = out_dir.join("summary.json");
