@@ -568,11 +568,7 @@ impl MaterialGroup {
         let mix = |old: &[f64], width: usize| -> Vec<f64> {
             let mut out = vec![0.0; n * width];
             for (chunk, src) in out.chunks_exact_mut(width.max(1)).zip(sources) {
-                for &(p, w) in src {
-                    for (o, v) in chunk.iter_mut().zip(&old[p * width..(p + 1) * width]) {
-                        *o += w * v;
-                    }
-                }
+                add_mixture(chunk, old, width, src);
             }
             out
         };
@@ -604,11 +600,7 @@ impl MaterialGroup {
         let s = self.sizes;
         fn mix(arr: &mut [f64], width: usize, i: usize, sources: &[(usize, f64)]) {
             let mut out = vec![0.0; width];
-            for &(p, w) in sources {
-                for (o, v) in out.iter_mut().zip(&arr[p * width..(p + 1) * width]) {
-                    *o += w * v;
-                }
-            }
+            add_mixture(&mut out, arr, width, sources);
             arr[i * width..(i + 1) * width].copy_from_slice(&out);
         }
         mix(&mut self.s0.gradients, s.gradients, i, sources);
@@ -637,5 +629,15 @@ impl MaterialGroup {
         std::mem::swap(&mut self.s0.gradients, &mut self.s1.gradients);
         std::mem::swap(&mut self.s0.stress, &mut self.s1.stress);
         std::mem::swap(&mut self.s0.isv, &mut self.s1.isv);
+    }
+}
+
+/// Adds `Σ w · old[p]` over `sources` (point `p`, weight `w`) to `out`, the
+/// values of one point: `width` floats per point in `old`.
+fn add_mixture(out: &mut [f64], old: &[f64], width: usize, sources: &[(usize, f64)]) {
+    for &(p, w) in sources {
+        for (o, v) in out.iter_mut().zip(&old[p * width..(p + 1) * width]) {
+            *o += w * v;
+        }
     }
 }
