@@ -998,7 +998,6 @@ impl RigidBodies {
         })
     }
 
-    /// Makes the state of the last [`RigidBodies::correct`] current.
     /// Renumbers the nodes' contact state after node insertion and removal:
     /// new node `k` takes the state of old node `from[k]`, or none (a new
     /// node: not in contact until the next step's correction finds it).
@@ -1019,6 +1018,7 @@ impl RigidBodies {
         remap(&mut self.a_c_full, from, [0.0; 2]);
     }
 
+    /// Makes the state of the last [`RigidBodies::correct`] current.
     pub(crate) fn commit(&mut self) {
         if self.bodies.is_empty() {
             return;
