@@ -920,7 +920,7 @@ impl Scenario {
         };
         if let Some(name) = &self.time.time_step {
             opts.time_step = TimeStepRule::from_name(name).ok_or_else(|| {
-                Error::invalid(format!(
+                self.err(format!(
                     "[time] time_step = \"{name}\" is not a rule: \"{}\" or \"{}\"",
                     TimeStepRule::Altitude.name(),
                     TimeStepRule::NodalStiffness.name()
