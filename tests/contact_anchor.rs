@@ -34,7 +34,7 @@
 //! now 4.87 and 4.68) and in the domain size, below the paper's 5.1 (which the paper calls
 //! slightly above Song et al.'s value for a thinner anchor). What matters is
 //! the corner node of the anchor's top face (where it meets the side face):
-//! it is carried by the top face (`src/solver/contact.rs`, vertex rule).
+//! it is carried by the top face (`src/solver/contact/`, vertex rule).
 //! Released, as before that rule, the soil saw a top face h/2 narrower and Nc
 //! was 4.28 at h = 0.1 m and 4.51 at 0.05 m. A smooth anchor (μ = 0) lets the
 //! corner node slide off the top face's end early in the pull, which gives
