@@ -47,7 +47,9 @@ use crate::material::{builtin, load_mfront_behaviour, Behaviour, BehaviourOrigin
 /// Version 5: the mesh keeps its node positions and no longer the `B̃`
 /// gradients or their transposed positions.
 /// Version 6: the node insertion and removal settings and counts.
-pub const FORMAT_VERSION: u32 = 7;
+/// Version 7: the time step rule.
+/// Version 8: the nodes moved onto rigid bodies' corners.
+pub const FORMAT_VERSION: u32 = 8;
 
 const MAGIC: &[u8; 16] = b"nspfem-ckpt\0\0\0\0\0";
 const HEADER: usize = 16 + 4 + 8 + 32;

@@ -16,6 +16,7 @@ mod adapt;
 mod advance;
 pub mod checkpoint;
 pub mod contact;
+mod corners;
 mod optimise;
 mod options;
 mod prepare;
@@ -30,6 +31,7 @@ pub use adapt::{
     AdaptationOptions, AdaptationReport, NodeOrigin, RECOMMENDED_INSERT_LENGTH,
     RECOMMENDED_REMOVE_LENGTH,
 };
+pub use corners::CornerSnap;
 pub use optimise::{OptimisationOptions, OptimisationReport};
 pub use options::{
     SolverOptions, DEFAULT_CFL, DEFAULT_DT_MIN_RATIO, DEFAULT_MAX_STEPS_PER_CALL, RETRY_FLOOR,
@@ -129,6 +131,8 @@ pub struct Model {
     options: SolverOptions,
     prepared: bool,
     steps: u64,
+    /// Nodes moved onto rigid bodies' corners when the bodies were added.
+    corner_snaps: Vec<CornerSnap>,
     internal_work: f64,
     times: PhaseTimes,
     #[serde(skip)]
@@ -272,6 +276,7 @@ impl Model {
             options: SolverOptions::default(),
             prepared: false,
             steps: 0,
+            corner_snaps: Vec::new(),
             internal_work: 0.0,
             times: PhaseTimes::default(),
             scratch: Scratch::default(),

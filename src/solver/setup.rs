@@ -261,6 +261,14 @@ impl Model {
     /// than `h/1000` is an error naming the node (nodes on its faces are
     /// in contact, which is what a body resting on or embedded in the
     /// material has).
+    ///
+    /// Before the first step, each sharp corner of a closed body (turning by
+    /// [`contact::SHARP_CORNER_DEG`] or more) that lies on the material's
+    /// surface gets a node: the nearest boundary node within h/2 of it, if
+    /// that node has no prescribed degree of freedom, is moved onto the
+    /// corner, and the mesh, the initial areas and the masses are computed
+    /// again ([`Model::corner_snaps`] lists the moves). A face then holds its
+    /// own width wherever its corners fell between the nodes.
     pub fn add_rigid_body(&mut self, body: contact::RigidBody) -> Result<usize> {
         let tol = 1e-3 * self.spacing;
         // The body's points are its position now, the nodes' too.
@@ -281,6 +289,21 @@ impl Model {
         }
         let closed = body.closed();
         let k = self.rigid_bodies.add(body, self.time)?;
+        // A node on each of its sharp corners that lies on the material's
+        // surface, before the first step (`corners.rs`).
+        if self.steps == 0 {
+            let snaps = corners::corner_snaps(
+                &self.rigid_bodies.bodies()[k],
+                &self.mesh,
+                &self.x,
+                &self.prescribed,
+                self.spacing,
+            );
+            if let Err(e) = self.apply_corner_snaps(&snaps) {
+                self.rigid_bodies.remove_last();
+                return Err(e);
+            }
+        }
         // No material inside a closed body from the first mesh on: an
         // unprepared model's mesh is rebuilt without the triangles in it (a
         // prepared one's from its next step on).

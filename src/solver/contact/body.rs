@@ -2,6 +2,11 @@
 //! touches (closest face or vertex, the face a path crossed).
 
 use super::{Motion, NONE};
+
+/// A vertex of a closed body is a sharp corner when the boundary turns
+/// there by at least this angle, degrees (a polygonal circle's vertices are
+/// not).
+pub const SHARP_CORNER_DEG: f64 = 30.0;
 use crate::error::{Error, Result};
 
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
@@ -266,6 +271,26 @@ impl RigidBody {
             }
         }
         inside
+    }
+
+    /// The sharp corners of a closed body at its reference position: the
+    /// vertices where the material wraps around it (convex for the body)
+    /// and the boundary turns by [`SHARP_CORNER_DEG`] or more. Empty for an
+    /// open polyline.
+    pub fn sharp_corners(&self) -> Vec<[f64; 2]> {
+        if !self.closed {
+            return Vec::new();
+        }
+        let ns = self.segments.len();
+        let cos_min = SHARP_CORNER_DEG.to_radians().cos();
+        (0..ns)
+            .filter(|&v| {
+                let (a, b) = (self.segments[(v + ns - 1) % ns].t, self.segments[v].t);
+                // The material is on the left: a right turn wraps it around.
+                a[0] * b[1] - a[1] * b[0] < 0.0 && dot(a, b) <= cos_min
+            })
+            .map(|v| self.segments[v].p)
+            .collect()
     }
 
     /// Closest feature of the body to `p` (reference frame).
@@ -538,6 +563,50 @@ mod tests {
             .unwrap()
             .vertex
             .is_none());
+    }
+
+    #[test]
+    fn sharp_corners_are_the_convex_vertices() {
+        let punch = RigidBody::new(
+            "punch",
+            vec![[-0.5, 0.0], [0.5, 0.0], [0.5, 0.2], [-0.5, 0.2]],
+            true,
+            0.0,
+            Motion::Fixed,
+        )
+        .unwrap();
+        let mut c = punch.sharp_corners();
+        c.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        assert_eq!(c, vec![[-0.5, 0.0], [-0.5, 0.2], [0.5, 0.0], [0.5, 0.2]]);
+        // An L-shaped body: its re-entrant vertex is not a corner.
+        let l = RigidBody::new(
+            "l",
+            vec![
+                [0.0, 0.0],
+                [2.0, 0.0],
+                [2.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 2.0],
+                [0.0, 2.0],
+            ],
+            true,
+            0.0,
+            Motion::Fixed,
+        )
+        .unwrap();
+        assert_eq!(l.sharp_corners().len(), 5);
+        assert!(!l.sharp_corners().contains(&[1.0, 1.0]));
+        // A 32-gon: no corner; an open polyline: none.
+        let circle: Vec<[f64; 2]> = (0..32)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 32.0;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let c = RigidBody::new("c", circle, true, 0.0, Motion::Fixed).unwrap();
+        assert!(c.sharp_corners().is_empty());
+        let floor = RigidBody::fixed("f", vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], 0.0).unwrap();
+        assert!(floor.sharp_corners().is_empty());
     }
 
     #[test]

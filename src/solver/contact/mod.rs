@@ -73,8 +73,8 @@ use crate::error::{Error, Result};
 mod body;
 mod motion;
 
-pub use body::RigidBody;
 use body::{dot, sub, tangent_of};
+pub use body::{RigidBody, SHARP_CORNER_DEG};
 pub use motion::Motion;
 
 /// Contact detection tolerance on the normal gap, relative to the node

@@ -1,0 +1,160 @@
+//! Conforming corners: before the first step, the surface node nearest each
+//! sharp corner of a closed rigid body that lies on the material's surface
+//! is moved onto the corner.
+//!
+//! Why: a rigid corner in plastic flow issues a slip line, and the velocity
+//! jumps across it. The nodes can place that jump only at a node, so a
+//! corner that falls between two nodes makes a face act up to h wider or
+//! narrower, by which nodes it holds (measured on a rough strip punch at
+//! h = B/10: 48.5 to 55.2 kPa with its edges between or on nodes). With a
+//! node on each corner the face holds exactly its own width, wherever the
+//! corner fell (54.7 to 55.2 kPa; `tests/contact_punch.rs`).
+
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+
+use super::contact::RigidBody;
+use super::Model;
+
+/// How far (relative to the node spacing) a corner may lie from the
+/// material's surface, along a boundary edge, to count as on it.
+const ON_SURFACE: f64 = 1e-3;
+
+/// A node moved onto a body's corner.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CornerSnap {
+    /// The node.
+    pub node: usize,
+    /// Its position before, m.
+    pub from: [f64; 2],
+    /// The corner, its position now, m.
+    pub to: [f64; 2],
+}
+
+/// The boundary neighbours of node `j`: the other ends of the edges of `j`
+/// that belong to one kept triangle only.
+fn boundary_neighbours(mesh: &Mesh, j: usize) -> Vec<usize> {
+    let tris = mesh.triangles();
+    let mut count: Vec<(usize, u32)> = Vec::new();
+    for &t in mesh.triangles_of(j) {
+        for &k in &tris[t as usize] {
+            let k = k as usize;
+            if k == j {
+                continue;
+            }
+            match count.iter_mut().find(|c| c.0 == k) {
+                Some(c) => c.1 += 1,
+                None => count.push((k, 1)),
+            }
+        }
+    }
+    count
+        .into_iter()
+        .filter(|c| c.1 == 1)
+        .map(|c| c.0)
+        .collect()
+}
+
+fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let l2 = d[0] * d[0] + d[1] * d[1];
+    let s = if l2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + s * d[0] - p[0], a[1] + s * d[1] - p[1]];
+    (q[0] * q[0] + q[1] * q[1]).sqrt()
+}
+
+/// The moves that put a surface node on each sharp corner of `body` lying
+/// on the material's surface: the nearest boundary node within h/2 of the
+/// corner whose boundary edges pass within h/1000 of it, if none of its
+/// degrees of freedom is prescribed and no other corner took it. A node
+/// already on its corner (within h·10⁻⁹) is not listed.
+pub(super) fn corner_snaps(
+    body: &RigidBody,
+    mesh: &Mesh,
+    x: &[[f64; 2]],
+    prescribed: &[[bool; 2]],
+    spacing: f64,
+) -> Vec<CornerSnap> {
+    let boundary = mesh.boundary();
+    let mut snaps: Vec<CornerSnap> = Vec::new();
+    let mut taken: Vec<usize> = Vec::new();
+    for corner in body.sharp_corners() {
+        let dist =
+            |j: usize| ((x[j][0] - corner[0]).powi(2) + (x[j][1] - corner[1]).powi(2)).sqrt();
+        let Some(j) = (0..x.len())
+            .filter(|&j| boundary[j] && dist(j) <= 0.5 * spacing * (1.0 + 1e-9))
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
+        else {
+            continue;
+        };
+        let on_surface = boundary_neighbours(mesh, j)
+            .iter()
+            .any(|&k| distance_to_segment(corner, x[j], x[k]) <= ON_SURFACE * spacing);
+        if !on_surface || prescribed[j][0] || prescribed[j][1] || taken.contains(&j) {
+            continue;
+        }
+        taken.push(j);
+        if dist(j) > 1e-9 * spacing {
+            snaps.push(CornerSnap {
+                node: j,
+                from: x[j],
+                to: corner,
+            });
+        }
+    }
+    snaps
+}
+
+impl Model {
+    /// Moves the nodes of `snaps` onto their corners and recomputes the mesh,
+    /// the nodes' initial areas and their masses (before the first step; the
+    /// model is prepared again at its next step).
+    pub(super) fn apply_corner_snaps(&mut self, snaps: &[CornerSnap]) -> Result<()> {
+        if snaps.is_empty() {
+            return Ok(());
+        }
+        if self.steps > 0 {
+            return Err(Error::invalid(
+                "nodes are moved onto rigid bodies' corners only before the first step",
+            ));
+        }
+        let (old_x, old_x0) = (self.x.clone(), self.x0.clone());
+        for s in snaps {
+            self.x[s.node] = s.to;
+            self.x0[s.node] = s.to;
+        }
+        match Mesh::build(&self.x, self.spacing, self.alpha) {
+            Ok(m) if (0..self.x.len()).all(|j| !m.is_isolated(j)) => {
+                self.initial_area = m.smoothing_areas().to_vec();
+                self.mesh = m.clone();
+                self.mesh_next = m;
+            }
+            Ok(_) | Err(_) => {
+                self.x = old_x;
+                self.x0 = old_x0;
+                return Err(Error::invalid(
+                    "moving the surface nodes onto a rigid body's corners left a node in no \
+                     triangle; the body was not added",
+                ));
+            }
+        }
+        for g in &self.groups {
+            for (i, &j) in g.nodes().iter().enumerate() {
+                self.mass[j] = g.density(i) * self.initial_area[j];
+            }
+        }
+        self.corner_snaps.extend_from_slice(snaps);
+        self.prepared = false;
+        Ok(())
+    }
+
+    /// The nodes moved onto rigid bodies' corners when the bodies were
+    /// added (see [`Model::add_rigid_body`]), in order.
+    pub fn corner_snaps(&self) -> &[CornerSnap] {
+        &self.corner_snaps
+    }
+}
