@@ -699,6 +699,22 @@ module nspfem
       integer(c_size_t), value :: len
       integer(c_int) :: nspfem_model_get_rigid_body_points
     end function
+    function nspfem_model_corner_snap_count(model, count) &
+        bind(c, name="nspfem_model_corner_snap_count")
+      import :: c_int, c_ptr, c_size_t
+      type(c_ptr), value :: model
+      integer(c_size_t), intent(out) :: count
+      integer(c_int) :: nspfem_model_corner_snap_count
+    end function
+    function nspfem_model_corner_snap(model, index, node, from, to) &
+        bind(c, name="nspfem_model_corner_snap")
+      import :: c_int, c_ptr, c_size_t, c_double
+      type(c_ptr), value :: model
+      integer(c_size_t), value :: index
+      integer(c_size_t), intent(out) :: node
+      real(c_double), dimension(2), intent(out) :: from, to
+      integer(c_int) :: nspfem_model_corner_snap
+    end function
     function nspfem_model_get_rigid_body_reaction(model, index, reaction) &
         bind(c, name="nspfem_model_get_rigid_body_reaction")
       import :: c_int, c_ptr, c_size_t, nspfem_reaction

@@ -635,7 +635,12 @@ enum nspfem_status nspfem_model_load(const char *path, struct nspfem_model **out
  * (`closed` = 0, the material stays on the left of the direction of travel),
  * with Coulomb friction coefficient `friction` (≥ 0; 0: frictionless),
  * moving at the constant velocity `(vx, vy)` (m/s; 0, 0: fixed). Writes its
- * index (0, 1, …) to `*index`. The points are copied.
+ * index (0, 1, …) to `*index`. The points are copied. Before the first
+ * step, each sharp corner of a closed body (turning by 30° or more) that
+ * lies on the material's surface gets a node: the nearest boundary node
+ * within h/2 of it, if none of its degrees of freedom is prescribed, is
+ * moved onto the corner and the masses are computed again
+ * (`nspfem_model_corner_snap` lists the moves).
  */
 enum nspfem_status nspfem_model_add_rigid_body(struct nspfem_model *model,
                                                const char *name,
@@ -675,6 +680,24 @@ enum nspfem_status nspfem_model_n_rigid_bodies(const struct nspfem_model *model,
 enum nspfem_status nspfem_model_rigid_body_n_points(const struct nspfem_model *model,
                                                     size_t index,
                                                     size_t *n_points);
+
+/**
+ * Writes to `*count` the number of nodes moved onto rigid bodies' corners
+ * when the bodies were added (see `nspfem_model_add_rigid_body`).
+ */
+enum nspfem_status nspfem_model_corner_snap_count(const struct nspfem_model *model, size_t *count);
+
+/**
+ * The move `index` (0 … `nspfem_model_corner_snap_count` − 1, in the
+ * order they were made) of a node onto a rigid body's corner: the node to
+ * `*node`, its position before to `from` and the corner to `to` (m, `x,
+ * y`: two values each).
+ */
+enum nspfem_status nspfem_model_corner_snap(const struct nspfem_model *model,
+                                            size_t index,
+                                            size_t *node,
+                                            double *from,
+                                            double *to);
 
 /**
  * Writes the current points of rigid body `index` (m, `x0, y0, …`) into

@@ -377,3 +377,59 @@ fn settle_matches_the_rust_api() {
     assert!(last_error().contains("before the first step"));
     nspfem_model_free(m);
 }
+
+#[test]
+fn corner_moves_match_the_rust_api_and_bad_indices_are_refused() {
+    // A footing on the block's top (y = 0.601 m), its corners 0.07 m and
+    // 0.05 m from the nearest columns (x = 0.6 and 1.4).
+    let top = 0.001 + H * (NY - 1) as f64;
+    let footing = [0.53, top, 1.35, top, 1.35, top + 0.2, 0.53, top + 0.2];
+    let m = c_model();
+    let mut i = 9;
+    ok(nspfem_model_add_rigid_body(
+        m,
+        c"footing".as_ptr(),
+        footing.as_ptr(),
+        4,
+        1,
+        0.5,
+        0.0,
+        0.0,
+        &mut i,
+    ));
+    let mut r = rust_model();
+    let pts = footing.chunks(2).map(|c| [c[0], c[1]]).collect();
+    r.add_rigid_body(RigidBody::new("footing", pts, true, 0.5, Motion::Fixed).unwrap())
+        .unwrap();
+    assert_eq!(r.corner_snaps().len(), 2, "{:?}", r.corner_snaps());
+    let mut count = 0;
+    ok(nspfem_model_corner_snap_count(m, &mut count));
+    assert_eq!(count, 2);
+    for (k, s) in r.corner_snaps().iter().enumerate() {
+        let (mut node, mut from, mut to) = (usize::MAX, [0.0; 2], [0.0; 2]);
+        ok(nspfem_model_corner_snap(
+            m,
+            k,
+            &mut node,
+            from.as_mut_ptr(),
+            to.as_mut_ptr(),
+        ));
+        assert_eq!((node, from, to), (s.node, s.from, s.to));
+    }
+    let mut to = [0.0; 2];
+    let (mut node, mut from) = (0, [0.0; 2]);
+    assert_eq!(
+        nspfem_model_corner_snap(m, 2, &mut node, from.as_mut_ptr(), to.as_mut_ptr()),
+        nspfem_status::InvalidInput
+    );
+    assert!(last_error().contains("corner move index 2"), "{}", last_error());
+    assert_eq!(
+        nspfem_model_corner_snap(m, 0, &mut node, null_mut(), to.as_mut_ptr()),
+        nspfem_status::NullArgument
+    );
+    assert_eq!(
+        nspfem_model_corner_snap_count(m, null_mut()),
+        nspfem_status::NullArgument
+    );
+    nspfem_model_free(m);
+}

@@ -178,6 +178,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "nspfem_model_rigid_body_n_points": (status_t, [PM, SZ, PSZ]),
     "nspfem_model_get_rigid_body_points": (status_t, [PM, SZ, P, SZ]),
     "nspfem_model_get_rigid_body_reaction": (status_t, [PM, SZ, POINTER(Reaction)]),
+    "nspfem_model_corner_snap_count": (status_t, [PM, PSZ]),
+    "nspfem_model_corner_snap": (status_t, [PM, SZ, PSZ, P, P]),
     # run control
     "nspfem_model_set_time_step_control": (status_t, [PM, D, D]),
     "nspfem_model_set_time_step_rule": (status_t, [PM, c_int32]),

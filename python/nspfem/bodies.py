@@ -42,6 +42,12 @@ class RigidBodiesMixin:
     ) -> int:
         """Adds a rigid body moving at a constant velocity; returns its index.
 
+        Before the first step, each sharp corner of a closed body (turning by
+        30° or more) that lies on the material's surface gets a node: the
+        nearest boundary node within h/2, unless it has a prescribed degree of
+        freedom, is moved onto the corner and the masses are computed again
+        (:meth:`corner_snaps` lists the moves).
+
         Args:
             name: the body's name.
             points: (k, 2) its boundary polyline now, m.
@@ -124,3 +130,19 @@ class RigidBodiesMixin:
             "nspfem_model_get_rigid_body_reaction",
         )
         return Reaction(r.fx, r.fy, r.normal, r.tangential, r.contacts, r.pushed)
+
+    def corner_snaps(self) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """The nodes moved onto rigid bodies' corners when the bodies were
+        added, in order: ``(node, from, to)`` with the positions before and
+        after (m, shape (2,))."""
+        n = c_size_t()
+        check(lib.nspfem_model_corner_snap_count(self.handle, byref(n)), "nspfem_model_corner_snap_count")
+        out = []
+        for i in range(n.value):
+            node, a, b = c_size_t(), np.empty(2), np.empty(2)
+            check(
+                lib.nspfem_model_corner_snap(self.handle, i, byref(node), A.ptr(a), A.ptr(b)),
+                "nspfem_model_corner_snap",
+            )
+            out.append((node.value, a, b))
+        return out

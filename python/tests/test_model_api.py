@@ -220,6 +220,20 @@ def test_rigid_body_contact():
     assert m.rigid_body_points(1)[0, 0] < 3.0
 
 
+def test_a_punch_corner_gets_a_node(elastic):
+    xy, h = block(21, 6)  # a block 2 m wide, its surface at y = 0.5 m
+    m = nspfem.Model(xy, h)
+    m.add_material("b", elastic, 1000.0, np.arange(m.n_nodes), {"YoungModulus": 1e6, "PoissonRatio": 0.3})
+    top = xy[:, 1].max()
+    # A footing whose corners fall 0.03 m past the columns x = 0.5 and 1.3.
+    m.add_rigid_body("footing", [[0.53, top], [1.33, top], [1.33, top + 0.2], [0.53, top + 0.2]], closed=True)
+    moves = sorted(m.corner_snaps(), key=lambda s: s[2][0])
+    assert [tuple(s[2]) for s in moves] == [(0.53, top), (1.33, top)]
+    for node, a, b in moves:
+        assert np.allclose(m.positions()[node], b) and np.hypot(*(b - a)) <= 0.5 * h
+    assert m.masses().sum() == pytest.approx(1000.0 * 2.0 * 0.5, rel=1e-9)
+
+
 def test_settle_and_optimise(elastic):
     xy, h = block(11, 6)
     m = nspfem.Model(xy, h)

@@ -95,7 +95,12 @@ fn add_body(
 /// (`closed` = 0, the material stays on the left of the direction of travel),
 /// with Coulomb friction coefficient `friction` (≥ 0; 0: frictionless),
 /// moving at the constant velocity `(vx, vy)` (m/s; 0, 0: fixed). Writes its
-/// index (0, 1, …) to `*index`. The points are copied.
+/// index (0, 1, …) to `*index`. The points are copied. Before the first
+/// step, each sharp corner of a closed body (turning by 30° or more) that
+/// lies on the material's surface gets a node: the nearest boundary node
+/// within h/2 of it, if none of its degrees of freedom is prescribed, is
+/// moved onto the corner and the masses are computed again
+/// (`nspfem_model_corner_snap` lists the moves).
 #[no_mangle]
 pub extern "C" fn nspfem_model_add_rigid_body(
     model: *mut nspfem_model,
@@ -198,6 +203,55 @@ pub extern "C" fn nspfem_model_rigid_body_n_points(
         let out = check_out!(n_points, "n_points");
         let n = body(m, index)?.reference_points().len();
         write_out!(out, n);
+        Ok(())
+    }}
+}
+
+/// Writes to `*count` the number of nodes moved onto rigid bodies' corners
+/// when the bodies were added (see `nspfem_model_add_rigid_body`).
+#[no_mangle]
+pub extern "C" fn nspfem_model_corner_snap_count(
+    model: *const nspfem_model,
+    count: *mut usize,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_ref!(model, "model");
+        let count = check_out!(count, "count");
+        write_out!(count, m.model().corner_snaps().len());
+        Ok(())
+    }}
+}
+
+/// The move `index` (0 … `nspfem_model_corner_snap_count` − 1, in the
+/// order they were made) of a node onto a rigid body's corner: the node to
+/// `*node`, its position before to `from` and the corner to `to` (m, `x,
+/// y`: two values each).
+#[no_mangle]
+pub extern "C" fn nspfem_model_corner_snap(
+    model: *const nspfem_model,
+    index: usize,
+    node: *mut usize,
+    from: *mut f64,
+    to: *mut f64,
+) -> nspfem_status {
+    ffi_panic_boundary! { status {
+        let m = try_ref!(model, "model");
+        let snaps = m.model().corner_snaps();
+        let snap = snaps.get(index).ok_or_else(|| {
+            Failure::new(
+                nspfem_status::InvalidInput,
+                format!(
+                    "corner move index {index} is out of range (the model made {})",
+                    snaps.len()
+                ),
+            )
+        })?;
+        let node = check_out!(node, "node");
+        let from = try_slice_mut!(from, 2, "from");
+        let to = try_slice_mut!(to, 2, "to");
+        from.copy_from_slice(&snap.from);
+        to.copy_from_slice(&snap.to);
+        write_out!(node, snap.node);
         Ok(())
     }}
 }

@@ -1065,6 +1065,11 @@ pub fn run_scenario(s: &Scenario, out_dir: &Path, opts: &RunOptions) -> Result<R
     // Past the json! macro's recursion limit.
     summary["time_step_rule"] = json!(model.options().time_step.name());
     summary["vtk_wait_seconds"] = json!(vtk.wait_seconds());
+    summary["corner_snaps"] = json!(model
+        .corner_snaps()
+        .iter()
+        .map(|s| json!({"node": s.node, "from": s.from, "to": s.to}))
+        .collect::<Vec<_>>());
     let spath = out_dir.join("summary.json");
     std::fs::write(
         &spath,
