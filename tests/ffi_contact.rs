@@ -422,7 +422,11 @@ fn corner_moves_match_the_rust_api_and_bad_indices_are_refused() {
         nspfem_model_corner_snap(m, 2, &mut node, from.as_mut_ptr(), to.as_mut_ptr()),
         nspfem_status::InvalidInput
     );
-    assert!(last_error().contains("corner move index 2"), "{}", last_error());
+    assert!(
+        last_error().contains("corner move index 2"),
+        "{}",
+        last_error()
+    );
     assert_eq!(
         nspfem_model_corner_snap(m, 0, &mut node, null_mut(), to.as_mut_ptr()),
         nspfem_status::NullArgument
