@@ -15,10 +15,12 @@
 //! Boundaries: x = 0 and x = W rollers (vx = 0), base fixed.
 //!
 //! # Measured (Nc = mean resistance of the last 20 % of the pull / su)
-//! With the triangles inside the anchor dropped from the mesh (the current
-//! code): CI set-up 4.87 (1061 nodes, 1.6 %, KE / work 4.6e-2, 3.7e-3),
-//! fine 4.68 (4101 nodes, 2.8 %, 4.3e-2, 3.5e-3). Before, when the mesh kept
-//! 3 triangles of soil inside the anchor at h = 0.1 m:
+//! The current code (the triangles inside the anchor dropped from the mesh;
+//! a node on a sharp corner moves with it): CI set-up 4.83 (1061 nodes,
+//! 2.0 %), smooth (μ = 0) 4.85 (1.2 %, KE / work 4.8e-2, 3.6e-3), fine 4.70
+//! (4101 nodes, 2.1 %, 4.4e-2, 3.7e-3). While the corner's node could slide
+//! off the top face: 4.87, smooth 4.25, fine 4.68. Before, when the mesh
+//! kept 3 triangles of soil inside the anchor at h = 0.1 m:
 //!
 //! | set-up | nodes | Nc | last 20 % spread | KE / internal work (max after 0.01 B, end) |
 //! | --- | --- | --- | --- | --- |
@@ -31,14 +33,15 @@
 //! | paper's (`examples/anchor.toml`): h 0.1, 4 m × 5 m, 0.02 m/s for 5 s | 2086 | 4.72 (peak 4.81) | 1.3 % | 1.0e-2, 2.4e-4 |
 //!
 //! Nc was converged in the node spacing (4.73 at h = 0.1 m, 4.71 at 0.05 m;
-//! now 4.87 and 4.68) and in the domain size, below the paper's 5.1 (which the paper calls
+//! now 4.83 and 4.70) and in the domain size, below the paper's 5.1 (which the paper calls
 //! slightly above Song et al.'s value for a thinner anchor). What matters is
 //! the corner node of the anchor's top face (where it meets the side face):
 //! it is carried by the top face (`src/solver/contact/`, vertex rule).
 //! Released, as before that rule, the soil saw a top face h/2 narrower and Nc
-//! was 4.28 at h = 0.1 m and 4.51 at 0.05 m. A smooth anchor (μ = 0) lets the
-//! corner node slide off the top face's end early in the pull, which gives
-//! back that h/2 (4.25); with the μ = 0.3 friction holds it. The CI
+//! was 4.28 at h = 0.1 m and 4.51 at 0.05 m. A smooth anchor (μ = 0) let the
+//! corner node slide off the top face's end early in the pull, which gave
+//! back that h/2 (4.25); now a node on a sharp corner moves with it, whatever
+//! the friction (4.85). The CI
 //! test (h = 0.1 m, faster pull) checks the 4.5 ≤ Nc ≤ 5.8, the rise
 //! to a plateau and a small kinetic energy; `anchor_fine` (ignored, about
 //! 80 s) checks the same at h = 0.05 m and `anchor_full` (ignored, about

@@ -2,7 +2,8 @@
 //! every quarter of a node spacing between two lattice columns (issue
 //! "Contact that does not depend on where a body's corner falls", item 1).
 //! When the punch is added, the surface node nearest each of its bottom
-//! corners is moved onto it (`src/solver/corners.rs`).
+//! corners is moved onto it (`src/solver/corners.rs`), and a node on a
+//! corner moves with it (`src/solver/contact/mod.rs`).
 //!
 //! Soil `−W ≤ x ≤ W`, `−D ≤ y ≤ 0` on a square lattice of spacing h
 //! (W = 2.5 m, D = 2 m, h = B/10 = 0.1 m), plane-strain von Mises with a
@@ -162,13 +163,12 @@ fn rough_punch_load_does_not_depend_on_where_its_edges_fall() {
 /// The issue's criteria for a smooth punch (μ = 0): the load at 0.05 B
 /// varies by less than 2 % over the edge positions and the curve has no
 /// drop of more than 2 % once the load is above 80 % of its final value.
-/// Not met: the surface nodes stream out under the punch and each one that
-/// slides past a corner takes its tributary's share of the load with it
-/// (measured, h = B/10, nodes on the corners: 47.65, 47.67, 53.26, 49.99,
-/// 48.35 kPa, 11 %, with drops of 7–16 %; node-to-segment alone: 47.7,
-/// 48.8, 37.7, 48.1, 47.9 kPa, 24 %, drops of 11–22 %). About 6 s.
+/// Measured (h = B/10): 54.53, 54.89, 54.01, 54.96, 54.46 kPa (1.7 %),
+/// largest drops 0.9, 0.6, 1.9, 0.3, 0.7 %. With the corner nodes sliding
+/// off the corners (no grip): 47.65, 47.67, 53.26, 49.99, 48.35 kPa (11 %),
+/// drops of 7–16 %; node-to-segment alone: 47.7, 48.8, 37.7, 48.1, 47.9 kPa
+/// (24 %), drops of 11–22 %. About 6 s.
 #[test]
-#[ignore = "issue 14, item 1: a smooth punch's load still depends on where its edges fall"]
 fn smooth_punch_load_does_not_depend_on_where_its_edges_fall() {
     let (loads, curves) = variation(0.0);
     let drops: Vec<f64> = curves.iter().map(|c| largest_drop(c, 0.8)).collect();

@@ -293,6 +293,31 @@ impl RigidBody {
             .collect()
     }
 
+    /// Whether `p` (reference frame) lies within `push` of an end of
+    /// segment `seg` that is a sharp corner of a closed body (see
+    /// [`RigidBody::sharp_corners`]); `seg` = `u32::MAX` (a vertex hit):
+    /// whether `p` lies within `push` of a sharp corner.
+    pub(super) fn on_sharp_corner(&self, seg: u32, p: [f64; 2], push: f64) -> bool {
+        if !self.closed {
+            return false;
+        }
+        let ns = self.segments.len();
+        let cos_min = SHARP_CORNER_DEG.to_radians().cos();
+        let sharp = |v: usize| {
+            let (a, b) = (self.segments[(v + ns - 1) % ns].t, self.segments[v % ns].t);
+            a[0] * b[1] - a[1] * b[0] < 0.0 && dot(a, b) <= cos_min
+        };
+        let near = |v: usize| {
+            let d = sub(p, self.segments[v % ns].p);
+            dot(d, d) <= push * push
+        };
+        if seg == NONE {
+            return (0..ns).any(|v| near(v) && sharp(v));
+        }
+        let k = seg as usize;
+        (near(k) && sharp(k)) || (near(k + 1) && sharp(k + 1))
+    }
+
     /// Closest feature of the body to `p` (reference frame).
     pub(super) fn closest(
         &self,

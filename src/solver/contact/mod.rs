@@ -62,6 +62,17 @@
 //!   side face's line with a zero normal velocity. Measured on the strip
 //!   anchor (h = 0.1 m): Nc 4.81 with this rule, 4.29 without it (the top
 //!   face acted h/2 narrower).
+//! - **A node on a sharp corner moves with it.** A node in contact within
+//!   `push` of a sharp corner of a closed body (turning by
+//!   [`SHARP_CORNER_DEG`] or more) has its tangential relative velocity
+//!   removed whatever the body's friction, Coulomb's bound aside. With the
+//!   node a body's corner gets when it is added (`src/solver/corners.rs`),
+//!   a face then keeps its width while the material streams out under it.
+//!   Without this, the corner's node slid off a smooth punch, and the load
+//!   fell by the node's share (drops of 7–16 %). The tangential force this
+//!   takes is part of the reaction. On the smooth punch of
+//!   `tests/contact_punch.rs` it is at most 1 % of the load, and it changes
+//!   sign during the settlement.
 //! - A node that ends deeper than `push` (a hundredth of the node spacing)
 //!   inside a body, e.g. after crossing a thin body within one step, or
 //!   when a moving body runs into it, is moved back onto the surface (its
@@ -99,7 +110,9 @@ pub const OPEN_DEPTH: f64 = 1.0;
 /// touches, or for a released node the face of its last contact), so
 /// `force` is exactly the vector sum of the `normal` and `tangential` parts
 /// of every node; each node's normal part is ≥ 0 and its tangential part at
-/// most `friction` times it, so `normal ≥ 0` and `|tangential| ≤ μ·normal`.
+/// most `friction` times it (but for a node on a sharp corner, which moves
+/// with the corner), so `normal ≥ 0`, and `|tangential| ≤ μ·normal` when no
+/// node sits on a sharp corner.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reaction {
     /// Total force exerted by the body on the material, N/m (mean over the
@@ -361,7 +374,9 @@ impl RigidBodies {
                         let dvn = -vn;
                         let jn = cn + dvn;
                         let jt_stick = ct - vt;
-                        let jt = if jt_stick.abs() <= mu * jn {
+                        // A node on a sharp corner moves with it.
+                        let grip = body.on_sharp_corner(h.seg, p1, push);
+                        let jt = if grip || jt_stick.abs() <= mu * jn {
                             jt_stick
                         } else {
                             mu * jn * jt_stick.signum()
@@ -375,7 +390,11 @@ impl RigidBodies {
                         // Contact acceleration for the next step.
                         let arn = dot(sub(a[j], ab), h.n);
                         let acn = (-arn).max(0.0);
-                        let act = (jt / dt).clamp(-mu * acn, mu * acn);
+                        let act = if grip {
+                            -dot(sub(a[j], ab), h.t)
+                        } else {
+                            (jt / dt).clamp(-mu * acn, mu * acn)
+                        };
                         let ac = [acn * h.n[0] + act * h.t[0], acn * h.n[1] + act * h.t[1]];
                         for d in 0..2 {
                             if free[d] {
