@@ -104,7 +104,7 @@ impl Region {
 }
 
 /// Distance from `p` to the segment `ab`, m.
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let (d, r) = ([b[0] - a[0], b[1] - a[1]], [p[0] - a[0], p[1] - a[1]]);
     let l2 = d[0] * d[0] + d[1] * d[1];
     let u = if l2 > 0.0 {

@@ -46,6 +46,31 @@ impl Mesh {
         self.node_tri_offsets[0] = 0;
     }
 
+    /// The other ends of the boundary edges of node `j` (the edges of one
+    /// kept triangle only): none for an interior node, two for a node on
+    /// a smooth stretch of the boundary.
+    pub fn boundary_neighbours(&self, j: usize) -> Vec<usize> {
+        let tris = &self.triangles;
+        let around = self.triangles_of(j);
+        let mut out = Vec::new();
+        for &k in around {
+            let t = &tris[k as usize];
+            if outgoing_is_boundary(tris, around, j as u32, k) {
+                out.push(next_after(t, j as u32) as usize);
+            }
+            // Edge prev→j is interior iff another triangle around j has the
+            // edge j→prev, i.e. `prev` as its next.
+            let prev = prev_before(t, j as u32);
+            if !around
+                .iter()
+                .any(|&k2| next_after(&tris[k2 as usize], j as u32) == prev)
+            {
+                out.push(prev as usize);
+            }
+        }
+        out
+    }
+
     pub(super) fn find_boundary(&mut self) {
         let tris = &self.triangles;
         let off = &self.node_tri_offsets;
@@ -55,14 +80,9 @@ impl Mesh {
             if around.is_empty() {
                 return true;
             }
-            // Edge j→next (CCW in one triangle) is interior iff another kept
-            // triangle around j has the edge next→j, i.e. `next` as its prev.
-            around.iter().any(|&k| {
-                let next = next_after(&tris[k as usize], j as u32);
-                !around
-                    .iter()
-                    .any(|&k2| prev_before(&tris[k2 as usize], j as u32) == next)
-            })
+            around
+                .iter()
+                .any(|&k| outgoing_is_boundary(tris, around, j as u32, k))
         };
         self.boundary.resize(self.n_nodes, false);
         fill_indexed(&mut self.boundary, 1, one);
@@ -204,6 +224,16 @@ fn smoothing_area_of(around: &[u32], areas: &[f64]) -> f64 {
     around.iter().map(|&k| areas[k as usize] / 3.0).sum()
 }
 
+/// Whether the edge from `j` to the next vertex of triangle `k` (counter-
+/// clockwise) is a boundary edge: no other kept triangle `around` j has the
+/// edge the other way, i.e. that vertex before `j`.
+fn outgoing_is_boundary(tris: &[[u32; 3]], around: &[u32], j: u32, k: u32) -> bool {
+    let next = next_after(&tris[k as usize], j);
+    !around
+        .iter()
+        .any(|&k2| prev_before(&tris[k2 as usize], j) == next)
+}
+
 fn next_after(t: &[u32; 3], v: u32) -> u32 {
     let a = t.iter().position(|&w| w == v).expect("vertex of triangle");
     t[(a + 1) % 3]
@@ -212,4 +242,32 @@ fn next_after(t: &[u32; 3], v: u32) -> u32 {
 fn prev_before(t: &[u32; 3], v: u32) -> u32 {
     let a = t.iter().position(|&w| w == v).expect("vertex of triangle");
     t[(a + 2) % 3]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn boundary_neighbours_are_the_ends_of_boundary_edges() {
+        // A 4 × 3 lattice: a corner node has its two edge neighbours, a node
+        // of an edge its two along the edge, an interior node none.
+        let h = 1.0;
+        let x: Vec<[f64; 2]> = (0..3)
+            .flat_map(|j| (0..4).map(move |i| [i as f64 * h, j as f64 * h]))
+            .collect();
+        let m = Mesh::build(&x, h, 1.0).unwrap();
+        let sorted = |j: usize| {
+            let mut v = m.boundary_neighbours(j);
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(sorted(0), vec![1, 4]);
+        assert_eq!(sorted(1), vec![0, 2]);
+        assert_eq!(sorted(4), vec![0, 8]);
+        assert!(sorted(5).is_empty());
+        for j in 0..x.len() {
+            assert_eq!(m.boundary()[j], !sorted(j).is_empty(), "node {j}");
+        }
+    }
 }

@@ -11,7 +11,7 @@
 //! corner fell (54.7 to 55.2 kPa; `tests/contact_punch.rs`).
 
 use crate::error::{Error, Result};
-use crate::mesh::Mesh;
+use crate::mesh::{segment_distance, Mesh};
 
 use super::contact::RigidBody;
 use super::Model;
@@ -29,42 +29,6 @@ pub struct CornerSnap {
     pub from: [f64; 2],
     /// The corner, its position now, m.
     pub to: [f64; 2],
-}
-
-/// The boundary neighbours of node `j`: the other ends of the edges of `j`
-/// that belong to one kept triangle only.
-fn boundary_neighbours(mesh: &Mesh, j: usize) -> Vec<usize> {
-    let tris = mesh.triangles();
-    let mut count: Vec<(usize, u32)> = Vec::new();
-    for &t in mesh.triangles_of(j) {
-        for &k in &tris[t as usize] {
-            let k = k as usize;
-            if k == j {
-                continue;
-            }
-            match count.iter_mut().find(|c| c.0 == k) {
-                Some(c) => c.1 += 1,
-                None => count.push((k, 1)),
-            }
-        }
-    }
-    count
-        .into_iter()
-        .filter(|c| c.1 == 1)
-        .map(|c| c.0)
-        .collect()
-}
-
-fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let s = if l2 > 0.0 {
-        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let q = [a[0] + s * d[0] - p[0], a[1] + s * d[1] - p[1]];
-    (q[0] * q[0] + q[1] * q[1]).sqrt()
 }
 
 /// The moves that put a surface node on each sharp corner of `body` lying
@@ -91,9 +55,10 @@ pub(super) fn corner_snaps(
         else {
             continue;
         };
-        let on_surface = boundary_neighbours(mesh, j)
+        let on_surface = mesh
+            .boundary_neighbours(j)
             .iter()
-            .any(|&k| distance_to_segment(corner, x[j], x[k]) <= ON_SURFACE * spacing);
+            .any(|&k| segment_distance(corner, x[j], x[k]) <= ON_SURFACE * spacing);
         if !on_surface || prescribed[j][0] || prescribed[j][1] || taken.contains(&j) {
             continue;
         }

@@ -2,12 +2,12 @@
 //! touches (closest face or vertex, the face a path crossed).
 
 use super::{Motion, NONE};
+use crate::error::{Error, Result};
 
 /// A vertex of a closed body is a sharp corner when the boundary turns
 /// there by at least this angle, degrees (a polygonal circle's vertices are
 /// not).
 pub const SHARP_CORNER_DEG: f64 = 30.0;
-use crate::error::{Error, Result};
 
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(super) struct Segment {
@@ -273,22 +273,23 @@ impl RigidBody {
         inside
     }
 
-    /// The sharp corners of a closed body at its reference position: the
-    /// vertices where the material wraps around it (convex for the body)
-    /// and the boundary turns by [`SHARP_CORNER_DEG`] or more. Empty for an
-    /// open polyline.
-    pub fn sharp_corners(&self) -> Vec<[f64; 2]> {
-        if !self.closed {
-            return Vec::new();
-        }
+    /// Whether vertex `v` (the start of segment `v mod n`) of a closed body
+    /// is a sharp corner: the material wraps around it (convex for the
+    /// body) and the boundary turns by [`SHARP_CORNER_DEG`] or more.
+    fn is_sharp_corner(&self, v: usize) -> bool {
         let ns = self.segments.len();
-        let cos_min = SHARP_CORNER_DEG.to_radians().cos();
-        (0..ns)
-            .filter(|&v| {
-                let (a, b) = (self.segments[(v + ns - 1) % ns].t, self.segments[v].t);
-                // The material is on the left: a right turn wraps it around.
-                a[0] * b[1] - a[1] * b[0] < 0.0 && dot(a, b) <= cos_min
-            })
+        let (a, b) = (self.segments[(v + ns - 1) % ns].t, self.segments[v % ns].t);
+        // The material is on the left: a right turn wraps it around.
+        self.closed
+            && a[0] * b[1] - a[1] * b[0] < 0.0
+            && dot(a, b) <= SHARP_CORNER_DEG.to_radians().cos()
+    }
+
+    /// The sharp corners of a closed body at its reference position (see
+    /// [`SHARP_CORNER_DEG`]). Empty for an open polyline.
+    pub fn sharp_corners(&self) -> Vec<[f64; 2]> {
+        (0..self.segments.len())
+            .filter(|&v| self.is_sharp_corner(v))
             .map(|v| self.segments[v].p)
             .collect()
     }
@@ -302,20 +303,15 @@ impl RigidBody {
             return false;
         }
         let ns = self.segments.len();
-        let cos_min = SHARP_CORNER_DEG.to_radians().cos();
-        let sharp = |v: usize| {
-            let (a, b) = (self.segments[(v + ns - 1) % ns].t, self.segments[v % ns].t);
-            a[0] * b[1] - a[1] * b[0] < 0.0 && dot(a, b) <= cos_min
-        };
-        let near = |v: usize| {
+        let at = |v: usize| {
             let d = sub(p, self.segments[v % ns].p);
-            dot(d, d) <= push * push
+            dot(d, d) <= push * push && self.is_sharp_corner(v)
         };
         if seg == NONE {
-            return (0..ns).any(|v| near(v) && sharp(v));
+            return (0..ns).any(at);
         }
         let k = seg as usize;
-        (near(k) && sharp(k)) || (near(k + 1) && sharp(k + 1))
+        at(k) || at(k + 1)
     }
 
     /// Closest feature of the body to `p` (reference frame).
