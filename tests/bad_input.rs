@@ -234,3 +234,33 @@ fn a_failing_geostatic_stress_changes_no_node() {
     m.set_geostatic_stress(0.5, |_| 1.5).unwrap();
     assert!(m.stress(0)[1] < 0.0);
 }
+
+#[test]
+fn a_closed_body_that_would_leave_a_node_in_no_triangle_changes_nothing() {
+    // A small quadrilateral over the corner of a block: its corner (0.15 h,
+    // 0) lies on the surface, so node 0 is moved onto it; then every edge
+    // of node 0 passes through the body and node 0 is left in no triangle. The
+    // call fails and must leave the nodes, masses, mesh and bodies as they
+    // were (the C fuzz host found the node moved and kept).
+    let h = 0.1;
+    let mut m = Model::new(grid(6, h), h, None).unwrap();
+    let (b, p) = elastic();
+    m.add_material("m", b, 1000.0, &(0..36).collect::<Vec<_>>(), &p)
+        .unwrap();
+    let (x, mass) = (m.positions().to_vec(), m.masses().to_vec());
+    let triangles = m.mesh().triangles().to_vec();
+    let cut = vec![[0.015, 0.0], [0.05, -0.006], [0.05, 0.05], [-0.005, 0.05]];
+    let body = RigidBody::new("wedge", cut, true, 0.3, Motion::Fixed).unwrap();
+    let e = m.add_rigid_body(body).unwrap_err();
+    assert!(
+        matches!(e, Error::Node { node: 0, .. }) && e.to_string().contains("`wedge`"),
+        "{e}"
+    );
+    assert_eq!(m.positions(), &x[..]);
+    assert_eq!(m.masses(), &mass[..]);
+    assert_eq!(m.mesh().triangles(), &triangles[..]);
+    assert!(m.corner_snaps().is_empty());
+    assert_eq!(m.rigid_bodies().bodies().len(), 0);
+    // The model still steps.
+    m.advance_to(1e-4).unwrap();
+}

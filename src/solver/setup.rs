@@ -288,7 +288,45 @@ impl Model {
             }
         }
         let closed = body.closed();
+        // What the corner nodes and the mesh without the material inside
+        // the body change, put back if either fails: a failed call leaves
+        // the model as it was.
+        let saved = (self.steps == 0 || (closed && !self.prepared)).then(|| {
+            (
+                self.x.clone(),
+                self.x0.clone(),
+                self.mass.clone(),
+                self.initial_area.clone(),
+                self.mesh.clone(),
+                self.mesh_next.clone(),
+                self.corner_snaps.len(),
+                self.prepared,
+            )
+        });
         let k = self.rigid_bodies.add(body, self.time)?;
+        match self.place_rigid_body(k, closed) {
+            Ok(()) => Ok(k),
+            Err(e) => {
+                self.rigid_bodies.remove_last();
+                if let Some((x, x0, mass, area, mesh, mesh_next, snaps, prepared)) = saved {
+                    self.x = x;
+                    self.x0 = x0;
+                    self.mass = mass;
+                    self.initial_area = area;
+                    self.mesh = mesh;
+                    self.mesh_next = mesh_next;
+                    self.corner_snaps.truncate(snaps);
+                    self.prepared = prepared;
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// Puts the nodes on the sharp corners of the rigid body `k` just added
+    /// and removes the material inside it from the mesh (see
+    /// [`Model::add_rigid_body`]); on an error the caller restores the model.
+    fn place_rigid_body(&mut self, k: usize, closed: bool) -> Result<()> {
         // A node on each of its sharp corners that lies on the material's
         // surface, before the first step (`corners.rs`).
         if self.steps == 0 {
@@ -299,10 +337,7 @@ impl Model {
                 &self.prescribed,
                 self.spacing,
             );
-            if let Err(e) = self.apply_corner_snaps(&snaps) {
-                self.rigid_bodies.remove_last();
-                return Err(e);
-            }
+            self.apply_corner_snaps(&snaps)?;
         }
         // No material inside a closed body from the first mesh on: an
         // unprepared model's mesh is rebuilt without the triangles in it (a
@@ -326,11 +361,10 @@ impl Model {
                 (Ok(()), None) => None,
             };
             if let Some(e) = failure {
-                self.rigid_bodies.remove_last();
                 return Err(e);
             }
             std::mem::swap(&mut self.mesh, &mut self.mesh_next);
         }
-        Ok(k)
+        Ok(())
     }
 }
