@@ -22,7 +22,7 @@ Reference curves (weightless clay, breakaway base):
   (binding at shallow embedment);
 - Guo & Yang (2021), NSPFEM: Nc = 5.1 at H/B = 3.
 
-Usage (about 2 minutes at h = 0.1 m on 2 cores, 17 at 0.05 m):
+Usage (about 1 minute at h = 0.1 m on 2 cores, 8 at 0.05 m):
     cargo build --release
     python3 examples/anchor_nc.py --out out/anchor_nc [--spacing 0.1 0.05]
         [--ratios 1 2 3 4 5] [--width 4.0] [--nspfem target/release/nspfem]
