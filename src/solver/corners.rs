@@ -77,17 +77,12 @@ pub(super) fn corner_snaps(
 impl Model {
     /// Moves the nodes of `snaps` onto their corners and recomputes the mesh,
     /// the nodes' initial areas and their masses (before the first step; the
-    /// model is prepared again at its next step).
+    /// model is prepared again at its next step). On an error the nodes stay
+    /// moved: [`Model::add_rigid_body`] puts the model back.
     pub(super) fn apply_corner_snaps(&mut self, snaps: &[CornerSnap]) -> Result<()> {
         if snaps.is_empty() {
             return Ok(());
         }
-        if self.steps > 0 {
-            return Err(Error::invalid(
-                "nodes are moved onto rigid bodies' corners only before the first step",
-            ));
-        }
-        let (old_x, old_x0) = (self.x.clone(), self.x0.clone());
         for s in snaps {
             self.x[s.node] = s.to;
             self.x0[s.node] = s.to;
@@ -99,8 +94,6 @@ impl Model {
                 self.mesh_next = m;
             }
             Ok(_) | Err(_) => {
-                self.x = old_x;
-                self.x0 = old_x0;
                 return Err(Error::invalid(
                     "moving the surface nodes onto a rigid body's corners left a node in no \
                      triangle; the body was not added",

@@ -287,62 +287,41 @@ impl Model {
                 });
             }
         }
-        let closed = body.closed();
-        // What the corner nodes and the mesh without the material inside
-        // the body change, put back if either fails: a failed call leaves
+        // A node on each of its sharp corners that lies on the material's
+        // surface, before the first step (`corners.rs`), and no material
+        // inside a closed body from the first mesh on.
+        let snaps = if self.steps == 0 {
+            corners::corner_snaps(&body, &self.mesh, &self.x, &self.prescribed, self.spacing)
+        } else {
+            Vec::new()
+        };
+        let rebuild = body.closed() && !self.prepared;
+        // What those change, put back if either fails: a failed call leaves
         // the model as it was.
-        let saved = (self.steps == 0 || (closed && !self.prepared)).then(|| {
-            (
-                self.x.clone(),
-                self.x0.clone(),
-                self.mass.clone(),
-                self.initial_area.clone(),
-                self.mesh.clone(),
-                self.mesh_next.clone(),
-                self.corner_snaps.len(),
-                self.prepared,
-            )
-        });
+        let saved = (!snaps.is_empty() || rebuild).then(|| Placement::take(self));
         let k = self.rigid_bodies.add(body, self.time)?;
-        match self.place_rigid_body(k, closed) {
+        match self.place_rigid_body(k, &snaps, rebuild) {
             Ok(()) => Ok(k),
             Err(e) => {
                 self.rigid_bodies.remove_last();
-                if let Some((x, x0, mass, area, mesh, mesh_next, snaps, prepared)) = saved {
-                    self.x = x;
-                    self.x0 = x0;
-                    self.mass = mass;
-                    self.initial_area = area;
-                    self.mesh = mesh;
-                    self.mesh_next = mesh_next;
-                    self.corner_snaps.truncate(snaps);
-                    self.prepared = prepared;
+                if let Some(saved) = saved {
+                    saved.restore(self);
                 }
                 Err(e)
             }
         }
     }
 
-    /// Puts the nodes on the sharp corners of the rigid body `k` just added
-    /// and removes the material inside it from the mesh (see
-    /// [`Model::add_rigid_body`]); on an error the caller restores the model.
-    fn place_rigid_body(&mut self, k: usize, closed: bool) -> Result<()> {
-        // A node on each of its sharp corners that lies on the material's
-        // surface, before the first step (`corners.rs`).
-        if self.steps == 0 {
-            let snaps = corners::corner_snaps(
-                &self.rigid_bodies.bodies()[k],
-                &self.mesh,
-                &self.x,
-                &self.prescribed,
-                self.spacing,
-            );
-            self.apply_corner_snaps(&snaps)?;
-        }
+    /// Moves the nodes of `snaps` onto the corners of the rigid body `k` just
+    /// added and, with `rebuild`, removes the material inside it from the
+    /// mesh (see [`Model::add_rigid_body`]); on an error the caller restores
+    /// the model.
+    fn place_rigid_body(&mut self, k: usize, snaps: &[CornerSnap], rebuild: bool) -> Result<()> {
+        self.apply_corner_snaps(snaps)?;
         // No material inside a closed body from the first mesh on: an
         // unprepared model's mesh is rebuilt without the triangles in it (a
         // prepared one's from its next step on).
-        if closed && !self.prepared {
+        if rebuild {
             exclude_bodies(&mut self.mesh_next, &self.rigid_bodies, self.time);
             let rebuilt = self.mesh_next.rebuild(&self.x, self.spacing, self.alpha);
             let isolated = (0..self.x.len()).find(|&j| self.mesh_next.is_isolated(j));
@@ -366,5 +345,44 @@ impl Model {
             std::mem::swap(&mut self.mesh, &mut self.mesh_next);
         }
         Ok(())
+    }
+}
+
+/// What placing a rigid body may change ([`Model::place_rigid_body`]),
+/// kept to put back when it fails.
+struct Placement {
+    x: Vec<[f64; 2]>,
+    x0: Vec<[f64; 2]>,
+    mass: Vec<f64>,
+    initial_area: Vec<f64>,
+    mesh: Mesh,
+    mesh_next: Mesh,
+    corner_snaps: usize,
+    prepared: bool,
+}
+
+impl Placement {
+    fn take(m: &Model) -> Placement {
+        Placement {
+            x: m.x.clone(),
+            x0: m.x0.clone(),
+            mass: m.mass.clone(),
+            initial_area: m.initial_area.clone(),
+            mesh: m.mesh.clone(),
+            mesh_next: m.mesh_next.clone(),
+            corner_snaps: m.corner_snaps.len(),
+            prepared: m.prepared,
+        }
+    }
+
+    fn restore(self, m: &mut Model) {
+        m.x = self.x;
+        m.x0 = self.x0;
+        m.mass = self.mass;
+        m.initial_area = self.initial_area;
+        m.mesh = self.mesh;
+        m.mesh_next = self.mesh_next;
+        m.corner_snaps.truncate(self.corner_snaps);
+        m.prepared = self.prepared;
     }
 }
